@@ -30,6 +30,7 @@ from ..errors import OptionsError, SimulationError
 from ..model import GearSet, dumps, loads
 from ..simulation import Estimate, Plan, SolverOptions, elastic_state, plan, run, run_estimate, tables
 from ..simulation.batch import run_lanes
+from ..simulation.histories import mesh_histories
 from .conventions import describe, dof_units
 from .motion import LYAPUNOV_DEFAULT
 from .results import Result, read_netcdf
@@ -412,17 +413,19 @@ def batch_responses(
         pl, saves, tabs, y_end = rec.lane(lane)
         own = options if settles is None or settles[lane] is None else dataclasses.replace(
             options, settle_periods=settles[lane])
-        resp = recorded_response(model, pl, saves, tabs, own, np.array(y_end))
+        resp = recorded_response(model, pl, saves, tabs, own, np.array(y_end), compiled=True)
         _check_range(resp, own)
         yield resp
 
 
 def recorded_response(model: Model, pl: Plan, saves: np.ndarray, tabs: tuple[np.ndarray, np.ndarray, np.ndarray],
-                      options: SolverOptions, final_state: np.ndarray) -> Response:
+                      options: SolverOptions, final_state: np.ndarray, compiled: bool = False) -> Response:
     """The Response of states saved by simulation.run (every pl.save_every steps from slot 0) on
-    the model's tables; final_state is the state after the last step."""
+    the model's tables; final_state is the state after the last step. compiled: the mesh histories
+    in one compiled pass (simulation.histories; the lanes of a batch), not with NumPy (a scalar run,
+    the reference: the two differ by round-off)."""
     info = RunInfo.from_plan(model.gearset, model, pl, options)
-    ds = _dataset(model, pl, saves, tabs, info)
+    ds = _dataset(model, pl, saves, tabs, info, compiled)
     ds.attrs["final_state"] = np.asarray(final_state).tolist()
     return Response(ds, model.gearset, info, np.asarray(final_state), model)
 
@@ -465,21 +468,27 @@ def estimate_simulation(system: GearSet, speed_rpm: float | None = None, options
 
 
 def _dataset(model: Model, pl: Plan, saves: np.ndarray, tabs: tuple[np.ndarray, np.ndarray, np.ndarray],
-             info: RunInfo) -> xr.Dataset:
+             info: RunInfo, compiled: bool = False) -> xr.Dataset:
     n = model.n
     nb = len(model.bodies)
     t = np.arange(saves.shape[0]) * pl.save_every * pl.h
     q, v = saves[:, :n], saves[:, n:]
     mf = model.meshes
-    slots = (2 * pl.save_every * np.arange(saves.shape[0])) % (2 * pl.steps_per_period)
-    k, e, ed = tabs[0][slots], tabs[1][slots], tabs[2][slots]
-    delta = q @ mf.rows.T + e
-    rate = v @ mf.rows.T + ed
-    g = dead_zone(delta, mf.backlash)
-    contact = contact_state(g)
-    damping = mf.damping * rate
-    if model.gearset.options.mesh_damping == "contact":
-        damping = np.where(contact != 0, damping, 0.0)
+    gate = model.gearset.options.mesh_damping == "contact"
+    if compiled:
+        delta, rate, force, damping, contact = mesh_histories(saves, pl.save_every, tabs, mf.rows, mf.bodies,
+                                                              mf.backlash, mf.damping, gate)
+    else:
+        slots = (2 * pl.save_every * np.arange(saves.shape[0])) % (2 * pl.steps_per_period)
+        k, e, ed = tabs[0][slots], tabs[1][slots], tabs[2][slots]
+        delta = q @ mf.rows.T + e
+        rate = v @ mf.rows.T + ed
+        g = dead_zone(delta, mf.backlash)
+        contact = contact_state(g)
+        damping = mf.damping * rate
+        if gate:
+            damping = np.where(contact != 0, damping, 0.0)
+        force = k * g
     gs = model.gearset
     ds = xr.Dataset(
         {
@@ -487,7 +496,7 @@ def _dataset(model: Model, pl: Plan, saves: np.ndarray, tabs: tuple[np.ndarray, 
             "velocity": (("time", "body", "dof"), v.reshape(-1, nb, 3)),
             "mesh_deflection": (("time", "mesh"), delta),
             "mesh_deflection_rate": (("time", "mesh"), rate),
-            "mesh_force": (("time", "mesh"), k * g),
+            "mesh_force": (("time", "mesh"), force),
             "mesh_damping_force": (("time", "mesh"), damping),
             "contact": (("time", "mesh"), contact),
         },

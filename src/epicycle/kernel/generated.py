@@ -44,7 +44,7 @@ from .batch_pack import BatchArrays
 
 WIDTH = 4  # lanes per chunk: one AVX2 vector of doubles (benchmarks/README.md: 4 beat 8 and 16)
 BUDGET = 200  # memory accesses per generated loop (LLVM's alias-set saturation threshold is 250)
-GENERATOR_VERSION = 1
+GENERATOR_VERSION = 2
 
 
 @dataclass(frozen=True)
@@ -181,7 +181,10 @@ def _rhs_source(pat: Pattern, budget: int) -> list[str]:
                     f"        dd = t[{(2 * pat.n_meshes + j) * w} + l] + ("
                     + " + ".join(f"w{q} * y{n + idx[q]}" for q in range(6)) + ")",
                     f"        bl = {p(off['backlash'] + j)}",
-                    "        g = d - bl if d > bl else (d + bl if d < -bl else 0.0)",
+                    # the dead zone without branches (max / min: one vector select each): delta - b, 0 or
+                    # delta + b exactly as kernel/rhs.py's three cases (x + 0.0 = x; only a zero's sign
+                    # may differ, which F = k g and the gate below do not see)
+                    "        g = max(d - bl, 0.0) + min(d + bl, 0.0)",
                     f"        fk = t[{j * w} + l] * g",
                     f"        fd = fk + {p(off['damp'] + j)} * dd",
                     "        f = fd if (gate == 0 or g != 0.0) else fk",
