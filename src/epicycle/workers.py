@@ -35,6 +35,33 @@ from .limits import WORKER_STOP_TIMEOUT_S
 
 WATCHDOG_S = 1.0
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
+# glibc mallopt parameters (malloc.h) and the values keep_freed_memory sets
+_M_TRIM_THRESHOLD, _M_TOP_PAD, _M_MMAP_THRESHOLD = -1, -2, -3
+MMAP_THRESHOLD = 32 * 2**20  # glibc's largest on 64-bit: arrays up to this size come from the heap
+TRIM_THRESHOLD = 512 * 2**20  # freed heap memory kept for reuse up to this much
+TOP_PAD = 64 * 2**20  # the heap grows by at least this much at a time
+
+
+def keep_freed_memory() -> bool:
+    """Let glibc keep freed memory for reuse instead of giving it back to the system at once.
+
+    The heavy jobs allocate and free the same large arrays (saved states, mesh histories: 1-15 MB
+    each) at every operating point; by default glibc maps each one afresh and unmaps it when freed,
+    so every point pays the page faults of its arrays again (on this project's 2-core virtual
+    machine about 5 us per 4 KiB page: 7-12 % of a bifurcation's CPU time, benchmarks/README.md).
+    With arrays up to MMAP_THRESHOLD taken from the heap and up to TRIM_THRESHOLD of freed heap
+    kept, they are reused. Set in the worker processes and by the command-line tool (the process
+    then keeps up to TRIM_THRESHOLD more resident than it uses); a library caller's own process is
+    left alone. Returns whether the settings took (False off glibc)."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(None)
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    return all(bool(mallopt(param, value)) for param, value in (
+        (_M_MMAP_THRESHOLD, MMAP_THRESHOLD), (_M_TRIM_THRESHOLD, TRIM_THRESHOLD), (_M_TOP_PAD, TOP_PAD)))
 
 
 def _watch(parent: int) -> None:
@@ -53,6 +80,7 @@ def _init_worker(parent: int) -> None:
             ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
     if os.getppid() != parent:  # the parent died before the request took effect
         os._exit(1)
+    keep_freed_memory()
     threading.Thread(target=_watch, args=(parent,), daemon=True, name="epicycle-parent-watchdog").start()
 
 

@@ -78,15 +78,20 @@ class MeshMetrics:
         ds = resp.dataset
         st = resp.static_reference  # analysis.static.static_equilibrium(model, with_errors=False)
         force = ds.mesh_force.values
-        dte = ds.mesh_deflection.values - st.mesh_deflections[None, :]
+        d_st = st.mesh_deflections
+        dte = ds.mesh_deflection.values - d_st[None, :]
         f_st = st.mesh_forces
         with np.errstate(invalid="ignore", divide="ignore"):
             kv = np.where(f_st > 0, force.max(axis=0) / np.where(f_st > 0, f_st, 1.0), np.nan)
         mean = dte.mean(axis=0)
+        top, bottom = resp.deflection_extremes
+        p2p = (top - d_st) - (bottom - d_st)  # = ptp(dte): x -> x - d_st rounds monotonically
+        dte -= mean  # in place: the deviations, then their squares
+        dte *= dte
         return cls(
             meshes=resp.meshes, kinds=tuple(str(k) for k in ds.mesh_kind.values),
-            static_force=f_st, static_deflection=st.mesh_deflections, dynamic_factor=kv,
-            dte_rms=np.sqrt(np.mean((dte - mean) ** 2, axis=0)), dte_p2p=np.ptp(dte, axis=0), dte_mean=mean,
+            static_force=f_st, static_deflection=d_st, dynamic_factor=kv,
+            dte_rms=np.sqrt(np.mean(dte, axis=0)), dte_p2p=p2p, dte_mean=mean,
         )
 
     def kind_mean(self, quantity: str, kinds: list[str] | tuple[str, ...]) -> np.ndarray:

@@ -148,6 +148,14 @@ class Response(Result):
         range check and of the mesh metrics (analysis.mesh_metrics), solved once per response."""
         return static_equilibrium(self.model, with_errors=False)
 
+    @cached_property
+    def deflection_extremes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(max, min) over the record of every mesh's deflection delta [m], each (M,): found once
+        for the range check and the mesh metrics (the peak-to-peak DTE and max |delta| follow from
+        them exactly)."""
+        d = self.dataset.mesh_deflection.values
+        return d.max(axis=0), d.min(axis=0)
+
     # -- facts about the run --------------------------------------------------------------------
     @property
     def samples_per_mesh_period(self) -> int:
@@ -516,7 +524,8 @@ def _dataset(model: Model, pl: Plan, saves: np.ndarray, tabs: tuple[np.ndarray, 
 def _check_range(resp: Response, options: SolverOptions) -> None:
     ds, model, st = resp.dataset, resp.model, resp.static_reference
     scale = model.meshes.backlash + np.abs(st.compressions) + 1e-9
-    peak = np.abs(ds.mesh_deflection.values).max(axis=0)
+    top, bottom = resp.deflection_extremes
+    peak = np.maximum(top, -bottom)  # max |delta|, exactly
     bad = np.flatnonzero(peak > options.deflection_limit * scale)
     if bad.size:
         j = int(bad[0])

@@ -147,7 +147,10 @@ def _run(argv: list[str] | None) -> int:
 def main(argv: list[str] | None = None) -> int:
     import matplotlib
 
+    from ..workers import keep_freed_memory
+
     matplotlib.use("Agg")  # figures are written to files, never shown: no display needed
+    keep_freed_memory()  # the heavy jobs reuse their large arrays instead of faulting them in again
     if sys.stdout is None:  # started with stdout closed (>&-): every result would be lost
         _stderr("epicycle: error: standard output is closed; redirect it to a file or /dev/null")
         return 2
