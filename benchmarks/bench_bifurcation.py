@@ -8,7 +8,7 @@ the batched kernel (lanes > 1), old and new in the same run, on the paper's set:
 * with --lyapunov, one Lyapunov exponent (300 renormalisations) at 2401 r/min.
 
     python benchmarks/bench_bifurcation.py [--speeds 300] [--record 100] [--lanes 4 8 16] [--workers 2]
-        [--segments 16] [--sweep] [--reproduce] [--lyapunov] [--repeats 1]
+        [--segments 16] [--sweep] [--reproduce] [--lyapunov] [--repeats 1] [--rest 0]
 
 The machine is shared: every row gives the wall time and the CPU time of the process and its
 worker processes (user + system), the best of the repeats of each. CPU time is the figure that
@@ -43,6 +43,7 @@ def cpu() -> float:
 
 
 LOADS: list[float] = []  # the 1-minute load average at the end of each timed run
+REST = [0.0]  # seconds of idle before every timed run (--rest)
 
 
 def timed(fn: Callable[[], object], repeats: int) -> tuple[float, float, object]:
@@ -50,6 +51,7 @@ def timed(fn: Callable[[], object], repeats: int) -> tuple[float, float, object]
     the last one is kept for the table (other users' processes: wall time depends on it)."""
     walls, cpus, out = [], [], None
     for _ in range(repeats):
+        time.sleep(REST[0])
         w, c = time.perf_counter(), cpu()
         out = fn()
         walls.append(time.perf_counter() - w)
@@ -75,11 +77,16 @@ def main() -> None:
     ap.add_argument("--segments", type=int, nargs="+", default=[16], help="speeds per continued segment (lanes > 1)")
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--repeats", type=int, default=1)
+    ap.add_argument("--rest", type=float, default=0.0,
+                    help="seconds idle before every timed run: this virtual machine's cores slow down under "
+                         "sustained load (the same diagram took 30.7 s, then 36.5 s run right after), so the "
+                         "run timed second would pay for the first")
     ap.add_argument("--no-bifurcation", action="store_true")
     ap.add_argument("--sweep", action="store_true", help="also the sweep of 40 speeds x 4 floating values")
     ap.add_argument("--reproduce", action="store_true", help="also the full reproduce paper (long)")
     ap.add_argument("--lyapunov", action="store_true", help="also one Lyapunov exponent, scalar against two lanes")
     a = ap.parse_args()
+    REST[0] = a.rest
     gs = preset("ravigneaux-paper")
     for lanes in sorted(set([1, *a.lanes])):  # compile / load every kernel first
         bifurcation(gs, [3000.0, 3100.0], direction="up", options=PointOptions(record=8, lyapunov=False, lanes=lanes))
