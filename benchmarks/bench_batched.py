@@ -7,7 +7,8 @@ On the seed paper's 30-DOF Ravigneaux set (preset "ravigneaux-paper", errors on)
 
 1. Checks first that every lane of both batched kernels ends where the scalar kernel (kernel.rk4,
    called as analysis.response.run calls it) ends for the same model and start, over two
-   excitation periods, to 1e-12 of each group's largest value (an AssertionError stops the script).
+   excitation periods, to 1e-12 of each group's largest value per 5000 steps (the rounding
+   differences grow with the span; an AssertionError stops the script).
 2. Times, round-robin in every repeat so that background load hits all alike, the scalar kernel
    and the two batched kernels ("generic": kernel/batched.py; "generated": kernel/generated.py,
    per-topology code) for each lane count. The lanes run the same model from different states
@@ -61,7 +62,8 @@ from epicycle.kernel.rhs import rhs as scalar_rhs  # noqa: E402
 from epicycle.presets import preset  # noqa: E402
 
 TARGET = 5e6  # lane-steps per second on one core
-CHECK_TOL = 1e-12
+CHECK_TOL = 1e-12  # per CHECK_STEPS steps: rounding differences grow with the span (a 500 r/min period is 9504 steps)
+CHECK_STEPS = 5000
 
 
 @dataclasses.dataclass
@@ -275,7 +277,8 @@ def main(argv: list[str] | None = None) -> int:
         for kernel in ("generic", "generated"):
             got = runners[(kernel, lanes)].call(n_steps)
             err = max(group_error(got[:, lane], ref[:, lane], n) for lane in range(lanes))
-            assert err <= CHECK_TOL, f"{kernel} kernel, {lanes} lanes: lanes differ from the scalar kernel by {err:.2e}"
+            tol = CHECK_TOL * max(1.0, n_steps / CHECK_STEPS)
+            assert err <= tol, f"{kernel} kernel, {lanes} lanes: lanes differ from the scalar kernel by {err:.2e}"
             worst = max(worst, err)
 
     # --- timing, round-robin
