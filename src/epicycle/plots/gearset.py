@@ -66,9 +66,7 @@ def gear_layout(gs: GearSet) -> list[GearDrawing]:
     out = []
     for g in gs.gears:
         body = gs.body(g.body)
-        angle = math.radians(body.pin_angle_deg)
-        centre = (body.pin_radius * math.cos(angle), body.pin_radius * math.sin(angle)) if body.kind == "planet" \
-            else (0.0, 0.0)
+        centre = body.pin if body.kind == "planet" else (0.0, 0.0)
         out.append(GearDrawing(g.name, g.body, body.kind, centre, pitch_radius(g.base_radius, g.pressure_angle_deg),
                                int(g.teeth), bool(g.internal)))
     return out
@@ -149,10 +147,9 @@ def plot_gearset(gs: GearSet, title: str | None = None) -> Figure:
     outer = max(d.radius + math.hypot(*d.centre) for d in layout)
     pins = {b.name: b for b in gs.bodies if b.kind == "planet"}
     for b in pins.values():  # the carrier: spokes to the pins, a circle through them
-        a = math.radians(b.pin_angle_deg)
-        ax.plot([0, b.pin_radius * math.cos(a)], [0, b.pin_radius * math.sin(a)], color=CARRIER_COLOUR, lw=2.2,
-                alpha=0.55, zorder=1)
-        ax.plot(b.pin_radius * math.cos(a), b.pin_radius * math.sin(a), "o", color=CARRIER_COLOUR, ms=4, zorder=4)
+        px, py = b.pin
+        ax.plot([0, px], [0, py], color=CARRIER_COLOUR, lw=2.2, alpha=0.55, zorder=1)
+        ax.plot(px, py, "o", color=CARRIER_COLOUR, ms=4, zorder=4)
     for radius in sorted({round(b.pin_radius, 9) for b in pins.values()}):
         ax.add_patch(Circle((0, 0), radius, fill=False, ls=":", lw=1.0, color=CARRIER_COLOUR, zorder=1))
     for d in layout:
