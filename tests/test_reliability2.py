@@ -879,3 +879,33 @@ def test_a_ctrl_c_after_the_command_has_finished_keeps_its_exit_code(monkeypatch
         assert signal.getsignal(signal.SIGINT) == signal.SIG_IGN
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def test_library_orbit_calls_refuse_a_run_that_cannot_fit_before_allocating(monkeypatch):
+    """periodic_orbit, continue_branch, stability_boundary and parametric_chart estimate their run as
+    the CLI does and refuse one that cannot fit in one line (OptionsError with the size), instead of
+    a MemoryError deep inside: at 1e-4 r/min a period-1 orbit of the paper's set needs TiB. Each
+    refusal comes before a run's arrays are allocated (numpy.empty fails above 1e8 elements)."""
+    gs = ep.preset("ravigneaux-paper")
+    slow = gs.with_speed(1e-4)
+
+    real_empty = np.empty
+
+    def no_allocation(shape, *args, **kwargs):  # small arrays (the model's) pass, a run's arrays do not
+        if int(np.prod(shape)) > 10**8:
+            raise AssertionError(f"allocated {shape} before the refusal")
+        return real_empty(shape, *args, **kwargs)
+
+    calls = (
+        lambda: ep.periodic_orbit(slow),
+        lambda: ep.continue_branch(slow, "damping_scale", 1.0, 0.9),
+        lambda: ep.stability_boundary(gs, [1e-4]),
+        lambda: ep.parametric_chart(gs, [1e-4, 2e-4], [0.0, 0.1]),
+    )
+    for call in calls:
+        with monkeypatch.context() as m:
+            m.setattr(np, "empty", no_allocation)
+            with pytest.raises(ep.OptionsError) as info:
+                call()
+        text = str(info.value)
+        assert "\n" not in text and re.search(r"would (need [\d.]+ [KMGT]i?B of memory|take [\d.e+]+ RK4 steps)", text), text
