@@ -188,8 +188,16 @@ def batch_memory(n: int, n_meshes: int, n_slots: int, lanes: int, n_saves: int =
     return {k: v * (lanes if k == "saves" else lanes_alloc) for k, v in per_lane.items()}
 
 
+UNCHECKED_BYTES = 2**20  # needs below this are not checked (a stroboscopic map's state of a few kB)
+
+
 def require_memory(nbytes: int, what: str) -> None:
-    """Raise BatchMemoryError (one line, with the size) unless nbytes fit in the available memory."""
+    """Raise BatchMemoryError (one line, with the size) unless nbytes fit in the available memory.
+    Needs below UNCHECKED_BYTES pass unchecked: finding the available memory reads /proc/meminfo
+    (0.16 ms), which the one-period runs of a Lyapunov estimate did 300 times per point (6 % of a
+    default diagram's time)."""
+    if nbytes < UNCHECKED_BYTES:
+        return
     avail = available_memory()
     if nbytes > avail:
         raise BatchMemoryError(f"{what} needs {_fmt_bytes(nbytes)}, more than the {_fmt_bytes(avail)} of memory "
