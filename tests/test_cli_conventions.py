@@ -246,10 +246,13 @@ def test_sweep_prints_a_row_per_value_of_the_other_axis(cli, tmp_path):
     assert re.findall(r"^epicycle: sweep: (\d+)/(\d+) chunks", r.err, re.M)[-1] == ("2", "2")
     # a row's classes cover 1000-2000 r/min, in one range or several (at w = 1 the 1000 r/min point has not
     # settled in --settle 2: "undetermined", then 2000 r/min)
-    rows = {m.group(1): m.group(2) for m in re.finditer(r"^(1\.0|0\.5)\s+(1000-\S+ .*2000 \S+.*)$", r.out, re.M)}
+    rows = {m.group(1): m.group(2) for m in re.finditer(r"^(1\.0|0\.5)\s+(1000-.*)$", r.out, re.M)}
     assert set(rows) == {"1.0", "0.5"}, r.out
     for row in rows.values():
-        assert re.search(r"sp [\d.]+ at (1000|2000) r/min, rp [\d.]+ at (1000|2000) r/min", row), row
+        classes, _, worst = row.partition("; sp ")
+        assert re.search(r"-2000 \S", classes), row  # the last range ends at 2000 r/min
+        # the worst LSC and where (this set shares equally: LSC 1 to round-off, so either speed)
+        assert re.fullmatch(r"[\d.]+ at (1000|2000) r/min, rp [\d.]+ at (1000|2000) r/min", worst), row
 
 
 SPEEDS_RULE = re.compile(r"0 (<=?) FROM < TO <= 1e\+06, STEP > 0")

@@ -6,12 +6,13 @@ multipliers, test functions), continuation (pseudo-arclength, bifurcation points
 branch switching), chart (Floquet stability charts of linear systems). The gear model is one user
 of it (gear: the map, periodic_orbit); its analyses with options and results: branch
 (continue_branch), boundary (stability_boundary in speed x damping scale), parametric (the chart
-of the linear model, parametric_chart). Textbook users are in epicycle.testing_orbits.
+of the linear model, parametric_chart); entry: those four public entry points, each estimated and
+refused in one line before it allocates. Textbook users are in epicycle.testing_orbits.
 """
 
 from .base import MapEvaluation, OrbitError, PeriodicMap
-from .boundary import BoundaryOptions, BoundaryPoint, StabilityBoundary, boundary_point, stability_boundary
-from .branch import BranchOptions, GearBranch, continue_branch
+from .boundary import BoundaryOptions, BoundaryPoint, StabilityBoundary, boundary_point
+from .branch import BranchOptions, GearBranch
 from .chart import StabilityChart, linear_chart
 from .continuation import (
     BifurcationPoint,
@@ -21,10 +22,11 @@ from .continuation import (
     continue_orbit,
     switch_period_doubling,
 )
+from .entry import continue_branch, parametric_chart, periodic_orbit, stability_boundary  # estimated first
 from .estimates import estimate_boundary, estimate_branch, estimate_chart, estimate_orbit
 from .floquet import Floquet, test_functions
-from .gear import GearOrbit, OrbitOptions, periodic_orbit
-from .parametric import ChartOptions, ParametricChart, Tongue, linear_model, parametric_chart
+from .gear import GearOrbit, OrbitOptions
+from .parametric import ChartOptions, ParametricChart, Tongue, linear_model
 from .shooting import PeriodicOrbit, ShootingOptions, shoot
 
 __all__ = [

@@ -424,10 +424,6 @@ def stability_boundary(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray,
     """
     speeds = check_speeds_rpm(speeds_rpm, "speeds", positive=True)
     ws: list[float | None] = [None] if w_all is None else [float(w) for w in w_all]
-    from .estimates import estimate_boundary  # (estimates reads this module)
-
-    estimate_boundary(gs, speeds, options, len(ws)).check(  # before anything is allocated
-        f"the stability boundary at {speeds.size} speeds", "higher speeds, fewer speeds or a larger tolerance")
     points = []
     total = len(ws) * speeds.size
     for w in ws:

@@ -317,10 +317,6 @@ def continue_branch(gs: GearSet, parameter: str, start: float, end: float,
             raise OptionsError(f"branch {key} = {v!r}: a finite number")
     if start == end:
         raise OptionsError(f"branch end = {end!r}: must differ from start")
-    from .estimates import estimate_branch  # (estimates reads this module)
-
-    estimate_branch(gs, parameter, float(start), float(end), options).check(  # before anything is allocated
-        f"the branch in {parameter} from {start:g} to {end:g}", "a higher speed, a shorter settle_periods or fewer periods")
     gmap = GearMap(gs, gear_parameter(parameter), float(start), options.solver)
     first = orbit_of(gmap, float(start), options.periods, settle_periods=options.settle_periods,
                      options=options.shooting)

@@ -458,11 +458,6 @@ def periodic_orbit(gs: GearSet, options: OrbitOptions = OrbitOptions(), state: n
         Newton did not converge (with its residuals), or mesh_damping = "contact" and a contact
         changes along the orbit (saltation terms would be needed).
     """
-    from .estimates import estimate_orbit  # (estimates reads this module)
-
-    estimate_orbit(gs, options).check(  # refused in one line before anything is allocated
-        f"the period-{options.periods} orbit at {gs.operating.speed_rpm:g} r/min",
-        "a higher speed, a shorter settle_periods or fewer periods")
     gmap = GearMap(gs, gear_parameter("speed"), gs.operating.speed_rpm, options.solver)
     return orbit_of(gmap, gs.operating.speed_rpm, options.periods, state, options.settle_periods, options.shooting)
 

@@ -386,10 +386,6 @@ def parametric_chart(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, fluc
     vs = np.asarray(fluctuations, dtype=float).reshape(-1)
     if vs.size == 0 or not np.all(np.isfinite(vs)) or np.any(vs < 0) or np.any(vs >= 1) or np.any(np.diff(vs) <= 0):
         raise OptionsError("fluctuations: strictly increasing values v with 0 <= v < 1")
-    from .estimates import estimate_chart  # (estimates reads this module)
-
-    estimate_chart(gs, speeds, vs, options).check(  # before anything is allocated
-        f"the chart of {speeds.size} x {vs.size} points", "higher speeds or fewer points")
     maps: dict[float, GearMap] = {}
 
     def make_map(speed: float, v: float) -> tuple[GearMap, float]:
