@@ -151,7 +151,7 @@ class Response(Result):
     @cached_property
     def deflection_extremes(self) -> tuple[np.ndarray, np.ndarray]:
         """(max, min) over the record of every mesh's deflection delta [m], each (M,): found once
-        for the range check and the mesh metrics (the peak-to-peak DTE and max |delta| follow from
+        for the range check and the mesh metrics (the peak-to-peak DTE and max abs(delta) follow from
         them exactly)."""
         d = self.dataset.mesh_deflection.values
         return d.max(axis=0), d.min(axis=0)
