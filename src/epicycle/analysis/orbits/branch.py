@@ -290,6 +290,16 @@ def _result(gs: GearSet, gmap: GearMap, branch: Branch, children: tuple[GearBran
                       mesh_hz_per_rpm(gs), paper_speed_scale(gs), children, notes)
 
 
+def check_ends(start: float, end: float) -> tuple[float, float]:
+    """The ends of a branch as floats; OptionsError unless both are finite numbers and differ."""
+    for key, v in (("start", start), ("end", end)):
+        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
+            raise OptionsError(f"branch {key} = {v!r}: a finite number")
+    if start == end:
+        raise OptionsError(f"branch end = {end!r}: must differ from start")
+    return float(start), float(end)
+
+
 def continue_branch(gs: GearSet, parameter: str, start: float, end: float,
                     options: BranchOptions = BranchOptions()) -> GearBranch:
     """The branch of period-k orbits of a gear set in one parameter (module docstring).
@@ -312,11 +322,7 @@ def continue_branch(gs: GearSet, parameter: str, start: float, end: float,
     GearBranch
         The branch with its bifurcation points and (with switch) the period-2k branches.
     """
-    for key, v in (("start", start), ("end", end)):
-        if not (isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)):
-            raise OptionsError(f"branch {key} = {v!r}: a finite number")
-    if start == end:
-        raise OptionsError(f"branch end = {end!r}: must differ from start")
+    start, end = check_ends(start, end)
     gmap = GearMap(gs, gear_parameter(parameter), float(start), options.solver)
     first = orbit_of(gmap, float(start), options.periods, settle_periods=options.settle_periods,
                      options=options.shooting)

@@ -38,11 +38,9 @@ def periodic_orbit(gs: GearSet, options: OrbitOptions = _ORBIT,
 @functools.wraps(branch.continue_branch)
 def continue_branch(gs: GearSet, parameter: str, start: float, end: float,
                     options: BranchOptions = _BRANCH) -> branch.GearBranch:
-    if all(isinstance(v, (int, float)) and not isinstance(v, bool) and np.isfinite(v) and start != end
-           for v in (start, end)):  # else continue_branch says what is wrong with them
-        estimate_branch(gs, parameter, float(start), float(end), options).check(
-            f"the branch in {parameter} from {start:g} to {end:g}",
-            "a higher speed, a shorter settle_periods or fewer periods")
+    a, b = branch.check_ends(start, end)
+    estimate_branch(gs, parameter, a, b, options).check(f"the branch in {parameter} from {a:g} to {b:g}",
+                                                        "a higher speed, a shorter settle_periods or fewer periods")
     return branch.continue_branch(gs, parameter, start, end, options)
 
 
@@ -60,8 +58,7 @@ def stability_boundary(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, w_
 def parametric_chart(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, fluctuations: Sequence[float] | np.ndarray,
                      options: ChartOptions = _CHART) -> parametric.ParametricChart:
     speeds = check_speeds_rpm(speeds_rpm, "speeds", positive=True, increasing=True)
-    vs = np.asarray(fluctuations, dtype=float).reshape(-1)
-    if vs.size and np.all(np.isfinite(vs)):  # else parametric_chart says what is wrong with them
-        estimate_chart(gs, speeds, vs, options).check(f"the chart of {speeds.size} x {vs.size} points",
-                                                      "higher speeds or fewer points")
+    vs = parametric.check_fluctuations(fluctuations)
+    estimate_chart(gs, speeds, vs, options).check(f"the chart of {speeds.size} x {vs.size} points",
+                                                  "higher speeds or fewer points")
     return parametric.parametric_chart(gs, speeds_rpm, fluctuations, options)

@@ -360,6 +360,14 @@ def _predicted(gs_lin: GearSet, kind: str, order: int, modes: tuple[int, ...], s
     return float(n)
 
 
+def check_fluctuations(fluctuations: Sequence[float] | np.ndarray) -> np.ndarray:
+    """The fluctuation axis of a chart as an array; OptionsError unless strictly increasing in [0, 1)."""
+    vs = np.asarray(fluctuations, dtype=float).reshape(-1)
+    if vs.size == 0 or not np.all(np.isfinite(vs)) or np.any(vs < 0) or np.any(vs >= 1) or np.any(np.diff(vs) <= 0):
+        raise OptionsError("fluctuations: strictly increasing values v with 0 <= v < 1")
+    return vs
+
+
 def parametric_chart(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, fluctuations: Sequence[float] | np.ndarray,
                      options: ChartOptions = ChartOptions()) -> ParametricChart:
     """The Floquet chart of the linear model over speed x fluctuation, with labelled regions.
@@ -383,9 +391,7 @@ def parametric_chart(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, fluc
         speed) (module docstring).
     """
     speeds = check_speeds_rpm(speeds_rpm, "speeds", positive=True, increasing=True)
-    vs = np.asarray(fluctuations, dtype=float).reshape(-1)
-    if vs.size == 0 or not np.all(np.isfinite(vs)) or np.any(vs < 0) or np.any(vs >= 1) or np.any(np.diff(vs) <= 0):
-        raise OptionsError("fluctuations: strictly increasing values v with 0 <= v < 1")
+    vs = check_fluctuations(fluctuations)
     maps: dict[float, GearMap] = {}
 
     def make_map(speed: float, v: float) -> tuple[GearMap, float]:
