@@ -10,6 +10,8 @@ layer, never a higher one nor another package of its own layer. The one exceptio
 from __future__ import annotations
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -170,6 +172,7 @@ def test_the_public_surface_is_one_explicit_list():
     tree = ast.parse((SRC / "__init__.py").read_text(encoding="utf-8"))
     explicit = {a.asname for node in tree.body if isinstance(node, ast.ImportFrom) for a in node.names
                 if a.asname == a.name}
+    explicit |= set(epicycle._LAZY)  # the reproduction's names, imported on first use
     assert set(epicycle.__all__) == explicit
     for name in epicycle.__all__:
         assert getattr(epicycle, name) is not None
@@ -197,3 +200,29 @@ def test_the_cli_calls_only_the_public_api():
 def test_matplotlib_backend_is_chosen_only_by_the_cli():
     users = [p.relative_to(SRC) for p in SRC.rglob("*.py") if "matplotlib.use(" in p.read_text(encoding="utf-8")]
     assert users == [Path("cli/__init__.py")]
+
+
+def test_importing_the_package_does_not_load_the_reproduction():
+    """reproduce/ sits above the analyses: ``import epicycle`` must not import it (issue 21 item 5)."""
+    code = "import sys, epicycle; print(sorted(m for m in sys.modules if m.startswith('epicycle.reproduce')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+PRESET_NAMES = ("ravigneaux-paper", "ravigneaux-geometry", "simple-planetary", "lin-parker-1999")
+
+
+@pytest.mark.parametrize("layer", ["assembly", "kernel", "simulation", "analysis", "plots", "model", "stiffness",
+                                   "supports", "gears"])
+def test_no_preset_name_in_the_core(layer):
+    """A paper or preset choice comes from the gear set (its options) or from reproduce/, never from
+    testing a set's name in the core: no preset name as a string constant in these layers' code
+    (docstrings and comments may name them)."""
+    for path in sorted((SRC / layer).rglob("*.py")) if (SRC / layer).is_dir() else [SRC / f"{layer}.py"]:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        docs = {id(n.body[0].value) for n in ast.walk(tree)
+                if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)) and n.body
+                and isinstance(n.body[0], ast.Expr) and isinstance(n.body[0].value, ast.Constant)}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docs:
+                assert not any(name in node.value for name in PRESET_NAMES), (path.relative_to(SRC), node.value)

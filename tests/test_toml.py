@@ -7,7 +7,7 @@ import copy
 import pytest
 import tomli_w
 
-from epicycle.model import GearSet, ModelError, dumps, from_dict, load, loads, save, to_dict
+from epicycle.model import GearSet, ModelError, Options, dumps, from_dict, load, loads, save, to_dict
 from epicycle.presets import PRESETS, preset
 
 PRESET_CASES = [
@@ -257,7 +257,7 @@ def test_optional_tables_may_be_left_out():
     del d["errors"], d["options"], d["description"]
     gs = from_dict(d)
     assert gs.errors == ()
-    assert gs.options == preset("ravigneaux-paper").options
+    assert gs.options == Options()  # the defaults (the paper preset adds its speed axis)
     assert gs.description == ""
 
 

@@ -25,6 +25,8 @@ The public API, re-exported by name (docs/architecture.md draws the layers behin
 * the errors every refusal raises (EpicycleError and its subclasses; Interrupted for Ctrl-C).
 """
 
+from typing import TYPE_CHECKING
+
 from ._version import __version__ as __version__
 from .analysis.bifurcation import BifurcationResult as BifurcationResult
 from .analysis.bifurcation import bifurcation as bifurcation
@@ -126,9 +128,6 @@ from .model import loads as loads
 from .model import save as save
 from .presets import PRESETS as PRESETS
 from .presets import preset as preset
-from .reproduce import Report as Report
-from .reproduce import ReproConfig as ReproConfig
-from .reproduce import reproduce_paper as reproduce_paper
 from .simulation import Estimate as Estimate
 from .simulation import SolverOptions as SolverOptions
 from .stiffness import Material as Material
@@ -137,6 +136,26 @@ from .stiffness.energy import Energy as Energy
 from .stiffness.harmonic import Harmonic as Harmonic
 from .stiffness.iso6336 import Iso6336 as Iso6336
 from .stiffness.table import Table as Table
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .reproduce import Report as Report
+    from .reproduce import ReproConfig as ReproConfig
+    from .reproduce import reproduce_paper as reproduce_paper
+
+# The seed paper's reproduction sits above the analyses (docs/architecture.md): ``import epicycle``
+# does not load it; its three names are imported on first use.
+_LAZY = {"Report": ".reproduce", "ReproConfig": ".reproduce", "reproduce_paper": ".reproduce"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'epicycle' has no attribute {name!r}")
+
 
 __all__ = [
     "PIN_DIRECTIONS", "PRESETS", "AssemblyError", "Axis", "BifurcationResult", "Body", "BoundaryOptions",

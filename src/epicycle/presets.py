@@ -34,13 +34,6 @@ S1_ERROR_READINGS = ("eccentricity", "transmission_error")
 PAPER_RPM_PER_UNIT = 2667.5  # seed paper: n [r/min] = 2667.5 * its non-dimensional mesh frequency w_mesh
 
 
-def paper_speed_scale(gs: GearSet) -> float | None:
-    """r/min per unit of the seed paper's non-dimensional mesh frequency (its 0.4, 0.9, 1.2, 1.9
-    are 1067, 2401, 3201, 5069 r/min) for the paper's preset; None for any other set, which gets
-    no such axis."""
-    return PAPER_RPM_PER_UNIT if gs.name == "ravigneaux-paper" else None
-
-
 def _check_planets(planets: object) -> None:
     if not isinstance(planets, int) or isinstance(planets, bool) or not 2 <= planets <= MAX_PLANETS:
         raise ModelError(f"planets = {planets!r}: a whole number from 2 to {MAX_PLANETS}")
@@ -119,7 +112,7 @@ def ravigneaux_paper(planets: int = 3, s1_error: str = "eccentricity") -> GearSe
         supports=tuple(supports),
         operating=Operating("s1", 2401.0, "r", {"s1": 2000.0}, balance="s2"),
         errors=errors,
-        options=Options(),
+        options=Options(nondim_speed_rpm=PAPER_RPM_PER_UNIT),  # the paper's speed axis, w_mesh = n / 2667.5
     )
 
 

@@ -6,7 +6,7 @@ excitation period) of one mesh deflection are recorded with the motion class (an
 and the maximum load-sharing coefficient of every mesh type (analysis.points).
 
 The dataset carries the mesh frequency [Hz] of every speed; for the seed paper's preset also its
-non-dimensional mesh frequency w_mesh = n / 2667.5 (presets.paper_speed_scale), drawn as the
+non-dimensional mesh frequency w_mesh = n / 2667.5 (options.nondim_speed_rpm of the paper's preset), drawn as the
 figure's second axis (the Hz axis for any other set).
 """
 
@@ -26,7 +26,6 @@ from ..assembly import assemble
 from ..errors import OptionsError
 from ..limits import check_speeds_rpm
 from ..model import GearSet, dumps
-from ..presets import paper_speed_scale
 from ..simulation import Estimate, SolverOptions
 from .classify import CLASSES, MISSING_CODE, MotionClass, class_code_attrs
 from .conventions import describe
@@ -104,7 +103,7 @@ def speed_axes(gs: GearSet, speeds: np.ndarray) -> dict[str, Any]:
     seed paper's preset its non-dimensional mesh frequency."""
     unit = assemble(gs.with_speed(1.0)).kinematics.mesh_frequency[0] / (2 * np.pi)  # Hz per r/min
     coords: dict[str, Any] = {"mesh_frequency_Hz": ("speed_rpm", speeds * unit)}
-    scale = paper_speed_scale(gs)
+    scale = gs.options.nondim_speed_rpm
     if scale is not None:
         coords["mesh_frequency_nondim"] = ("speed_rpm", speeds / scale)
     return coords
@@ -303,7 +302,7 @@ def _result(gs: GearSet, speeds: np.ndarray, branches: list[str], found: list[li
         "mesh": mesh,
         "motion_classes": ",".join(CLASSES),
     }
-    scale = paper_speed_scale(gs)
+    scale = gs.options.nondim_speed_rpm
     if scale is not None:
         attrs["nondimensional_mapping"] = f"w_mesh = speed_rpm / {scale} (seed paper)"
     attrs["options"] = repr(options)

@@ -51,7 +51,6 @@ from ..assembly import assemble, excitation_period
 from ..errors import EpicycleError, OptionsError, located
 from ..limits import DEFAULT_LANES, DEFAULT_SEGMENT, MAX_HARMONICS, check_lanes, check_segment, check_speeds_rpm
 from ..model import GearSet, dumps
-from ..presets import paper_speed_scale
 from ..simulation import Estimate, SolverOptions, plan, record_bytes
 from ..simulation.batch import BatchPlan, run_memory
 from ..simulation.options import speed_grid_steps
@@ -483,7 +482,7 @@ def _dataset(gs: GearSet, speeds: np.ndarray, branches: list[str], found: list[l
         "definitions": "K_v = max F / F_static; DTE = delta - delta_static along the line of action "
                        "(analysis.mesh_metrics)",
     }
-    scale = paper_speed_scale(gs)
+    scale = gs.options.nondim_speed_rpm
     if scale is not None:
         attrs["nondimensional_mapping"] = f"w_mesh = speed_rpm / {scale} (seed paper)"
     coords = {"branch": branches, "speed_rpm": speeds, "kind": list(kinds), "mesh": [m.name for m in gs.meshes],

@@ -559,13 +559,20 @@ class Options:
         The constant centrifugal force m w_c^2 R on each planet pin (omitted by the seed).
     mesh_damping : {"always", "contact"}
         Mesh damping c delta' always on (seed Eqs. 7-12), or only while the teeth touch.
+    nondim_speed_rpm : float or None
+        Input speed [r/min] of one unit of a non-dimensional speed axis that figures and datasets
+        show beside r/min (the seed paper's w_mesh: 2667.5, set by its preset); None: no such axis.
     """
 
     gyroscopic: bool = True
     centrifugal_load: bool = False
     mesh_damping: Literal["always", "contact"] = "always"
+    nondim_speed_rpm: float | None = None
 
     def __post_init__(self) -> None:
         check(isinstance(self.gyroscopic, bool), "options.gyroscopic", self.gyroscopic, "true or false")
         check(isinstance(self.centrifugal_load, bool), "options.centrifugal_load", self.centrifugal_load, "true or false")
         check(self.mesh_damping in MESH_DAMPING, "options.mesh_damping", self.mesh_damping, f"one of {MESH_DAMPING}")
+        u = self.nondim_speed_rpm
+        check(u is None or (isinstance(u, (int, float)) and not isinstance(u, bool) and math.isfinite(u) and u > 0),
+              "options.nondim_speed_rpm", u, "a positive number of r/min, or absent")

@@ -5,7 +5,7 @@ Schema (SI units; angles in degrees where the key ends in _deg)::
     name = "ravigneaux-paper"
     description = "..."
     [operating]   input, speed_rpm, held, balance (optional), [operating.torques] member = N m
-    [options]     gyroscopic, centrifugal_load, mesh_damping
+    [options]     gyroscopic, centrifugal_load, mesh_damping, nondim_speed_rpm (optional)
     [bodies.NAME]   kind, mass, inertia, pin_radius, pin_angle_deg
     [gears.NAME]    body, base_radius, teeth, module, pressure_angle_deg, internal, clocking_deg,
                     and the design data: profile_shift, tip_diameter, root_diameter, face_width,
@@ -73,6 +73,8 @@ KEY_DOCS: dict[str, dict[str, str]] = {
         "gyroscopic": "[-] true: Coriolis and centripetal terms of the carrier frame",
         "centrifugal_load": "[-] true: the constant centrifugal force on the planet pins",
         "mesh_damping": '"always" | "contact": mesh damping always on, or only while the teeth touch',
+        "nondim_speed_rpm": "[r/min] input speed of one unit of a non-dimensional speed axis shown beside r/min "
+                            "(optional; the seed paper's w_mesh = n / 2667.5)",
     },
     "bodies": {
         "kind": '"central" | "carrier" | "planet"',

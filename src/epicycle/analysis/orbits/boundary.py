@@ -60,7 +60,6 @@ import xarray as xr
 from ...errors import OptionsError
 from ...limits import check_speeds_rpm
 from ...model import GearSet
-from ...presets import paper_speed_scale
 from ...simulation import SolverOptions
 from ..conventions import describe
 from ..results import Result, read_netcdf
@@ -437,4 +436,4 @@ def stability_boundary(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray,
 
 def boundary_of(gs: GearSet, points: Sequence[BoundaryPoint]) -> StabilityBoundary:
     """The result holding ``points`` (computed elsewhere, e.g. on worker processes) for ``gs``."""
-    return StabilityBoundary(gs.name, tuple(points), mesh_hz_per_rpm(gs), paper_speed_scale(gs))
+    return StabilityBoundary(gs.name, tuple(points), mesh_hz_per_rpm(gs), gs.options.nondim_speed_rpm)

@@ -23,7 +23,6 @@ import xarray as xr
 from ...errors import OptionsError
 from ...limits import MAX_PERIOD
 from ...model import GearSet
-from ...presets import paper_speed_scale
 from ...simulation import SolverOptions
 from ..conventions import describe, key_units
 from ..results import Result
@@ -287,7 +286,7 @@ def _result(gs: GearSet, gmap: GearMap, branch: Branch, children: tuple[GearBran
     bdefl = tuple(gmap.strobe_deflections(b.state, b.parameter, k) for b in branch.bifurcations)
     meshes = tuple(m.name for m in gs.meshes)
     return GearBranch(gs.name, gmap.parameter.name, gmap.parameter.unit, branch, meshes, defl, bdefl,
-                      mesh_hz_per_rpm(gs), paper_speed_scale(gs), children, notes)
+                      mesh_hz_per_rpm(gs), gs.options.nondim_speed_rpm, children, notes)
 
 
 def check_ends(start: float, end: float) -> tuple[float, float]:

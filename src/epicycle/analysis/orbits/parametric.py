@@ -59,7 +59,6 @@ from ...errors import OptionsError
 from ...limits import check_speeds_rpm
 from ...linalg import single_thread, state_matrix
 from ...model import GearSet
-from ...presets import paper_speed_scale
 from ...simulation import SolverOptions
 from ..conventions import describe, flag_attrs
 from ..modal import modal, natural_frequencies
@@ -467,4 +466,4 @@ def _labelled(gs: GearSet, chart: StabilityChart, maps: dict[float, GearMap], op
         region[pieces[k][1]] = new + 1
     natural0 = natural_frequencies(maps[float(vs[0])].model(float(speeds[0])))[0]
     return ParametricChart(gs.name, speeds, vs, chart.max_abs, chart.kind, region, tuple(tongues),
-                           float(options.damping_scale), float(options.tolerance), c, paper_speed_scale(gs), natural0)
+                           float(options.damping_scale), float(options.tolerance), c, gs.options.nondim_speed_rpm, natural0)
