@@ -15,6 +15,8 @@ import re
 import numpy as np
 import pytest
 
+from epicycle.stiffness.geometric import DEFAULT_TRANSITION
+
 import epicycle as ep
 from epicycle.assembly import assemble, error_terms, stiffness_terms
 from epicycle.assembly import meshes as assembly_meshes
@@ -169,10 +171,16 @@ def test_the_wired_wave_has_period_one_mesh_cycle_and_the_models_mean(kind):
     np.testing.assert_allclose(k.mean(axis=0), mf.stiffness, rtol=2e-3)
     assert np.allclose(k.max(axis=0), mf.peak, rtol=2e-3)
     if kind == "iso6336":
+        # plateaus c' b and 1.75 c' b joined by linear ramps of the default transition, 0.1 base pitches,
+        # centred on the change points: the double-pair share is still eps - 1
+        w = DEFAULT_TRANSITION
         for j in (0, 1):
-            levels = np.unique(np.round(k[:, j] / k[:, j].min(), 9))
-            np.testing.assert_allclose(levels, [1.0, 1.75], rtol=1e-9)
-            assert np.mean(k[:, j] > 1.5 * k[:, j].min()) == pytest.approx(mf.contact_ratio[j] - 1, abs=2 / n)
+            r = k[:, j] / k[:, j].min()
+            eps = mf.contact_ratio[j]
+            assert r.max() == pytest.approx(1.75, rel=1e-9)
+            assert np.mean(np.isclose(r, 1.0, rtol=1e-9)) == pytest.approx(2 - eps - w, abs=2 / n)
+            assert np.mean(np.isclose(r, 1.75, rtol=1e-9)) == pytest.approx(eps - 1 - w, abs=2 / n)
+            assert np.mean(r > 1.375) == pytest.approx(eps - 1, abs=2 / n)
 
 
 def test_in_phase_planets_see_the_same_wave():
@@ -197,9 +205,10 @@ def test_first_harmonic_only_is_the_cosine_of_the_full_wave():
     ctx = full.meshes.contexts[0]
     h = energy_wave(ctx.mesh, ctx.face_width).harmonic()
     phi = np.linspace(0.0, 2 * math.pi, 97)
-    np.testing.assert_allclose(cos.meshes.models[0].waveform(phi, ctx), h.mean * (1 + h.fluctuation * np.cos(phi + h.phase)),
+    v = h.fluctuation * np.sinc(DEFAULT_TRANSITION)  # the ramps of the transition scale harmonic 1 by sinc(w)
+    np.testing.assert_allclose(cos.meshes.models[0].waveform(phi, ctx), h.mean * (1 + v * np.cos(phi + h.phase)),
                                rtol=1e-12)
-    np.testing.assert_allclose(cos.meshes.peak[0], h.mean * (1 + h.fluctuation), rtol=1e-12)
+    np.testing.assert_allclose(cos.meshes.peak[0], h.mean * (1 + v), rtol=1e-12)
 
 
 def test_a_geometry_model_needs_the_geometry():

@@ -21,7 +21,9 @@ Checks (docs/design.md):
   have teeth and a module, against ISO 6336-1's c_gamma_alpha b (stiffness/iso6336.py) at the
   zero-backlash centre distance; without a face width, against c_gamma_alpha times a face width of
   10 modules (a typical b / m), so the band is that of b from 1 to 100 modules;
-* backlash: a play 2 b (or j_wt, or a thickness allowance) larger than the module.
+* backlash: a play 2 b (or j_wt, or a thickness allowance) larger than the module;
+* a stiffness derived from the geometry with ``transition = 0``: its instant steps make the peaks
+  of a simulation depend on the time step (stiffness/geometric.py).
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from dataclasses import dataclass
 from ..errors import EpicycleError, ModelError
 from ..gears.involute import mesh_geometry
 from ..limits import PLAUSIBLE_FACTOR
+from ..stiffness.geometric import DEFAULT_TRANSITION
 from ..stiffness.iso6336 import iso6336_wave
 from .design import DEFAULT_RIM
 from .gearset import GearSet
@@ -131,6 +134,12 @@ def _meshes(gs: GearSet) -> list[Plausibility]:
                 out.append(Plausibility(key, k, iso, (
                     f"{key}: mean {k:.4g} N/m; ISO 6336-1 gives {iso:.3g} N/m for these gears ({width}); expected "
                     f"{iso / factor:.2g} to {iso * factor:.2g} N/m (N/mm for N/m?)")))
+        if getattr(model, "transition", None) == 0.0 and not getattr(model, "first_harmonic_only", False):
+            key = f"meshes.{m.name}.stiffness.transition"
+            out.append(Plausibility(key, 0.0, DEFAULT_TRANSITION, (
+                f"{key} = 0: the {model.kind} stiffness keeps its instant steps, so peaks (dynamic factor, DTE range, "
+                f"LSC maximum) depend on the time step; a transition of {DEFAULT_TRANSITION:g} base pitches "
+                "(the default) makes them converge")))
         plays = [("backlash", 2.0 * m.backlash, "the play 2 b"),
                  ("circumferential_backlash", m.circumferential_backlash or 0.0, "the play")]
         for field, play, what in plays:

@@ -87,7 +87,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..gears.involute import GearGeometry, MeshCycle, MeshGeometry
 from .base import register
 from .context import MeshContext, mesh_context
-from .geometric import FIRST_HARMONIC_DOC, GeometricModel
+from .geometric import FIRST_HARMONIC_DOC, TRANSITION_DOC, GeometricModel
 from .material import STEEL, Material
 from .wave import FirstHarmonic, StiffnessError, pair_harmonic
 
@@ -381,6 +381,19 @@ class EnergyWave:
         """Mean and first harmonic (stiffness/wave.py)."""
         return pair_harmonic(self.s, self.k_pair)
 
+    base = 0.0  # [N/m] no part of K outside the pairs in contact
+
+    def integral(self, u: np.ndarray) -> np.ndarray:
+        """Antiderivative int_-inf^u of one pair's stiffness (k_pair, linear between the nodes, 0
+        outside them) [N/m x base pitches], exact: quadratic between the nodes."""
+        x, k = self.s, self.k_pair
+        cum = np.concatenate([[0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(x))])
+        u = np.asarray(u, dtype=float)
+        i = np.clip(np.searchsorted(x, u, side="right") - 1, 0, x.size - 2)
+        h = x[i + 1] - x[i]
+        d = np.clip(u - x[i], 0.0, h)
+        return np.where(u <= x[0], 0.0, cum[i] + k[i] * d + (k[i + 1] - k[i]) * d * d / (2.0 * h))
+
     @property
     def mean(self) -> float:
         """Mean over the mesh cycle, int k_pair ds [N/m]."""
@@ -440,10 +453,13 @@ class Energy(GeometricModel):
     ----------
     first_harmonic_only : bool
         Keep only the mean and the first harmonic of the waveform (phase included).
+    transition : float
+        Width [base pitches] of the linear transition where a pair takes up and sheds its load
+        (stiffness/geometric.py; 0: instant steps).
     """
 
     kind: ClassVar[str] = "energy"
-    FIELD_DOCS: ClassVar[dict[str, str]] = {"first_harmonic_only": FIRST_HARMONIC_DOC}
+    FIELD_DOCS: ClassVar[dict[str, str]] = {"first_harmonic_only": FIRST_HARMONIC_DOC, "transition": TRANSITION_DOC}
 
     def wave(self, geometry: Any) -> EnergyWave:
         return _context_wave(mesh_context(geometry, self.kind))

@@ -11,6 +11,21 @@ replaced by its mean and first harmonic,
 
 the paper's kind of model with the fluctuation and the phase derived from the geometry, for
 comparison with the full wave.
+
+The transition. The waves of a pair that starts or stops carrying load at the theoretical ends
+of its contact jump there (the ISO 6336 wave is a step function; the energy method's pair
+stiffness is finite at both ends). An instant step is not what loaded teeth do (tip relief,
+the elastic approach of the next pair under load and profile errors spread the take-up of load
+over part of a base pitch), and it makes the peaks of a simulation depend on its time step: the
+step excites every mode at once, and a finer grid resolves a sharper jump (issue 22). By default
+every wave is therefore averaged over a window of ``transition`` = 0.1 base pitches
+(stiffness/wave.py, box_average): each step becomes a linear ramp of that width centred on the
+theoretical start or end of contact (an ISO-style linear transition: a pair takes up its load
+over 0.1 p_b, the order of the contact extension and the short tip reliefs of loaded spur gears;
+a choice of this model, not a value from the standard). The mean stiffness is unchanged exactly,
+the first harmonic is multiplied by sinc(transition) = sin(pi t) / (pi t) (0.984 at 0.1), and the
+plateaus keep their levels. ``transition = 0`` keeps the instant steps (check_plausibility notes
+it: peaks then depend on the step).
 """
 
 from __future__ import annotations
@@ -25,9 +40,14 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..errors import ModelError
 from .base import StiffnessModel
-from .wave import FirstHarmonic
+from .context import mesh_context
+from .wave import FirstHarmonic, box_average
 
 FIRST_HARMONIC_DOC = "[-] true: replace the waveform by its mean and first harmonic (the paper's kind of model)"
+TRANSITION_DOC = ("[base pitches] width of the linear transition over which a tooth pair takes up and sheds its load, "
+                  "centred on the theoretical start and end of contact (0: instant steps; default 0.1)")
+DEFAULT_TRANSITION = 0.1  # base pitches (module docstring)
+MAX_TRANSITION = 0.5  # base pitches: a wider window would blur the single- and double-pair zones of any spur mesh
 
 
 class Wave(Protocol):
@@ -43,6 +63,14 @@ class Wave(Protocol):
 
     def harmonic(self) -> FirstHarmonic: ...
 
+    @property
+    def cycle(self) -> Any: ...
+
+    @property
+    def base(self) -> float: ...
+
+    def integral(self, u: np.ndarray) -> np.ndarray: ...
+
 
 @dataclasses.dataclass(frozen=True)
 class GeometricModel(StiffnessModel):
@@ -50,32 +78,56 @@ class GeometricModel(StiffnessModel):
 
     needs_geometry: ClassVar[bool] = True
     first_harmonic_only: bool = False
+    transition: float = DEFAULT_TRANSITION
 
     @abstractmethod
     def wave(self, geometry: Any) -> Wave:
-        """The wave of the mesh described by ``geometry`` (a MeshContext)."""
+        """The wave of the mesh described by ``geometry`` (a MeshContext), with its instant steps."""
 
     def validate(self, key: str) -> None:
         if not isinstance(self.first_harmonic_only, bool):
             raise ModelError(f"{key}.first_harmonic_only = {self.first_harmonic_only!r}: true or false")
+        t = self.transition
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0.0 <= t <= MAX_TRANSITION:
+            raise ModelError(f"{key}.transition = {t!r}: a width from 0 to {MAX_TRANSITION} [base pitches]")
+
+    def harmonic(self, geometry: Any = None) -> FirstHarmonic:
+        """Mean and first harmonic of the waveform the simulation uses (the transition included)."""
+        h = self.wave(geometry).harmonic()
+        return FirstHarmonic(h.mean, h.fluctuation * float(np.sinc(self.transition)), h.phase)
 
     def waveform(self, phi: np.ndarray, geometry: Any = None) -> np.ndarray:
         w = self.wave(geometry)
         phi = np.asarray(phi, dtype=float)
         if self.first_harmonic_only:
-            h = w.harmonic()
+            h = self.harmonic(geometry)
             return h.mean * (1.0 + h.fluctuation * np.cos(phi + h.phase))
+        if self.transition > 0.0:
+            cyc = w.cycle
+            return w.base + box_average(w.integral, cyc.start, cyc.end, phi / (2.0 * math.pi), float(self.transition))
         return w(phi / (2.0 * math.pi))
 
     def mean_stiffness(self, geometry: Any = None) -> float:
-        return float(self.wave(geometry).mean)
+        return float(self.wave(geometry).mean)  # the transition keeps the mean exactly
 
     def peak_stiffness(self, geometry: Any = None) -> float:
-        w = self.wave(geometry)
         if self.first_harmonic_only:
-            h = w.harmonic()
+            h = self.harmonic(geometry)
             return float(h.mean * (1.0 + h.fluctuation))
-        return float(w.peak)
+        w = self.wave(geometry)
+        if self.transition == 0.0:
+            return float(w.peak)
+        cyc, half = w.cycle, 0.5 * float(self.transition)
+        corners = np.mod([cyc.start - half, cyc.start + half, cyc.end - half, cyc.end + half], 1.0)
+        s = np.concatenate([corners, np.mod(np.asarray(getattr(w, "s", [])), 1.0), np.linspace(0.0, 1.0, 4097)])
+        return float(np.max(self.waveform(2.0 * math.pi * s, geometry)))
 
     def first_harmonic(self, geometry: Any = None) -> float:
-        return float(self.wave(geometry).harmonic().fluctuation)
+        return float(self.harmonic(geometry).fluctuation)
+
+    def pair_stiffness(self, u: np.ndarray, geometry: Any = None) -> np.ndarray:
+        """One pair's stiffness of the wave itself, K(u) / n(u) without the transition: the
+        tip-relief solution (assembly/relief.py) finds the pairs' take-up of load itself."""
+        cycle = mesh_context(geometry, self.kind, face_width=False).mesh.cycle
+        u = np.asarray(u, dtype=float)
+        return np.asarray(self.wave(geometry)(u) / np.maximum(cycle.pairs(u), 1), dtype=float)

@@ -66,7 +66,7 @@ from ..errors import ModelError
 from ..gears.involute import MeshCycle, MeshGeometry
 from .base import register
 from .context import MeshContext, mesh_context
-from .geometric import FIRST_HARMONIC_DOC, GeometricModel
+from .geometric import FIRST_HARMONIC_DOC, TRANSITION_DOC, GeometricModel
 from .wave import FirstHarmonic, StiffnessError
 
 __all__ = [
@@ -195,6 +195,15 @@ class IsoWave:
         return np.asarray(self.single * self.face_width * (0.75 * self.cycle.pairs(s) + 0.25), dtype=np.float64)
 
     @property
+    def base(self) -> float:
+        """The part of K that does not depend on the pairs in contact, 0.25 c' b [N/m]."""
+        return 0.25 * self.single * self.face_width
+
+    def integral(self, u: np.ndarray) -> np.ndarray:
+        """Antiderivative of one pair's share 0.75 c' b on [start, end] [N/m x base pitches]."""
+        return 0.75 * self.single * self.face_width * np.clip(u - self.cycle.start, 0.0, self.cycle.contact_ratio)
+
+    @property
     def mean(self) -> float:
         """c_gamma_alpha b [N/m]."""
         return mesh_stiffness(self.single, self.cycle.contact_ratio) * self.face_width
@@ -265,6 +274,9 @@ class Iso6336(GeometricModel):
     ----------
     first_harmonic_only : bool
         Keep only the mean and the first harmonic of the waveform (phase included).
+    transition : float
+        Width [base pitches] of the linear transition where a pair takes up and sheds its load
+        (stiffness/geometric.py; 0: instant steps).
     line_load : float, optional
         F_t K_A / b [N/m] for the light-load factor (None: 1e5 N/m (100 N/mm) or more, no
         correction).
@@ -273,6 +285,7 @@ class Iso6336(GeometricModel):
     kind: ClassVar[str] = "iso6336"
     FIELD_DOCS: ClassVar[dict[str, str]] = {
         "first_harmonic_only": FIRST_HARMONIC_DOC,
+        "transition": TRANSITION_DOC,
         "line_load": "[N/m] F_t K_A / b for ISO 6336-1's light-load factor (absent: >= 1e5 N/m, none)",
     }
     line_load: float | None = None

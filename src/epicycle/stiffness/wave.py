@@ -15,6 +15,8 @@ with k_m = c_0 and gamma_j = 2 pi s_j + phi.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,7 +24,7 @@ from numpy.typing import ArrayLike
 
 from ..errors import StiffnessError
 
-__all__ = ["FirstHarmonic", "StiffnessError", "pair_harmonic"]
+__all__ = ["FirstHarmonic", "StiffnessError", "box_average", "pair_harmonic"]
 
 
 @dataclass(frozen=True)
@@ -44,3 +46,21 @@ def pair_harmonic(s: ArrayLike, k_pair: ArrayLike) -> FirstHarmonic:
     c0 = float(np.trapezoid(k, s))
     c1 = complex(np.trapezoid(k * np.exp(-2j * np.pi * s), s))
     return FirstHarmonic(mean=c0, fluctuation=float(2.0 * abs(c1) / c0), phase=float(np.angle(c1)))
+
+
+def box_average(integral: Callable[[np.ndarray], np.ndarray], start: float, end: float, s: ArrayLike,
+                width: float) -> np.ndarray:
+    """The moving average over a window of ``width`` [base pitches] of the periodic sum over tooth
+    pairs sum_k p(s + k), given the antiderivative P = int_-inf^u p of ONE pair's stiffness p (zero
+    outside [start, end]):
+
+        K_w(s) = sum_k (P(s + k + width / 2) - P(s + k - width / 2)) / width.
+
+    A step of p becomes a linear ramp of that width centred on the step; the mean over a cycle is
+    unchanged and harmonic n is multiplied by sinc(n width) = sin(pi n width) / (pi n width)."""
+    s = np.asarray(s, dtype=float)
+    half = 0.5 * width
+    k0 = np.ceil(start - half - s)  # the first pair whose window reaches the contact span
+    n = math.floor(end - start + width) + 2
+    u = s[..., None] + k0[..., None] + np.arange(n)
+    return np.asarray(((integral(u + half) - integral(u - half)) / width).sum(axis=-1), dtype=np.float64)
