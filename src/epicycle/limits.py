@@ -22,6 +22,7 @@ MAX_TE_HARMONIC = 64  # harmonic order of a transmission error
 MAX_PLANETS = 8  # planets (or planet pairs) of a preset
 MAX_PERIOD = 32  # longest period k tested by the motion classification
 RK4_OMEGA_H_MAX = 2.5  # omega h of the fastest mode; RK4's stability limit on the imaginary axis is 2.83
+STEP_QUANTUM = 16  # the automatic RK4 steps per mesh period are a multiple of this, whatever the samples saved
 PLAUSIBLE_FACTOR = 10.0  # lumped data more than this factor from what the gear data imply are reported (plausibility)
 COMMENSURATE_DENOMINATOR = 10_000  # excitation frequencies must be ratios p/q of the mesh frequency, q <= this
 # batched jobs (docs/batched.md; benchmarks/README.md, "Batched jobs", measured the defaults)

@@ -46,7 +46,7 @@ from ..kernel.batched import rk4_batch
 from ..kernel.generated import WIDTH, GeneratedKernel, from_chunks, n_chunks, to_chunks
 from ..limits import available_memory  # MemAvailable bounded by the cgroup and ulimit -v (as every run)
 from .driver import divergence_limits, drop_free_position, elastic_state, tables
-from .options import Plan, SolverOptions, plan
+from .options import Plan, SolverOptions, plan, saved_samples
 
 KERNELS = ("generated", "generic")
 CHECK_EVERY = 64  # steps between divergence checks, as driver.run
@@ -138,7 +138,7 @@ class BatchPlan:
 def batch_plan(models: Sequence[Model], options: SolverOptions | None = None,
                settles: Sequence[int | None] | None = None) -> BatchPlan:
     """options.plan for every lane, then the largest steps per mesh period and the longest settle
-    of any lane for all (the steps per mesh period stay a multiple of the samples per mesh period).
+    of any lane for all (the samples saved on those steps by options.saved_samples).
     settles[l]: lane l's settle length [excitation periods] instead of options.settle_periods
     (None: options'); BatchPlan.settles keeps each lane's own."""
     check_topology(models)
@@ -154,7 +154,9 @@ def batch_plan(models: Sequence[Model], options: SolverOptions | None = None,
                          "shares one slot grid, so every lane needs the same number")
     spm = max(p.steps_per_mesh_period for p in own)
     settle = max(p.settle_periods for p in own)
-    return BatchPlan(tuple(dataclasses.replace(p, steps_per_mesh_period=spm, settle_periods=settle) for p in own),
+    saved = saved_samples(spm, options.samples_per_mesh_period)
+    return BatchPlan(tuple(dataclasses.replace(p, steps_per_mesh_period=spm, settle_periods=settle,
+                                               samples_per_mesh_period=saved) for p in own),
                      tuple(p.settle_periods for p in own))
 
 

@@ -2,7 +2,12 @@
 
 The step is h = T_mesh / n with n whole (stroboscopic samples land on t = k T exactly) and
 n >= r T_mesh / omega_h, r the larger of the highest natural frequency at peak mesh stiffness and
-the largest |lambda| of the damped system (heavy damping can make a mode faster than that).
+the largest |lambda| of the damped system (heavy damping can make a mode faster than that),
+rounded up to a multiple of STEP_QUANTUM (16). The steps do not depend on the samples saved (a
+result depends on the physics, not on the output settings): the states are saved every d steps,
+d the largest divisor of n with n / d >= samples_per_mesh_period, so a run saves at least the
+samples asked for (the plan's samples_per_mesh_period says how many). Only more samples than steps
+(samples_per_mesh_period > n) add steps: then n is the smallest multiple of the samples >= n.
 A settle phase (discarded) precedes the record phase; the default settle length is ten times
 the slowest decay time 1 / min(-Re lambda) of the damped linear model (free motion excluded),
 in whole excitation periods.
@@ -28,7 +33,7 @@ import numpy as np
 from ..assembly import Model
 from ..assembly.excitation import ExcitationPeriod, excitation_period
 from ..errors import OptionsError, SimulationError
-from ..limits import RK4_OMEGA_H_MAX, check_memory, check_steps, format_bytes
+from ..limits import RK4_OMEGA_H_MAX, STEP_QUANTUM, check_memory, check_steps, format_bytes
 from ..linalg import single_thread, state_matrix
 
 
@@ -39,8 +44,8 @@ class SolverOptions:
     Parameters
     ----------
     steps_per_mesh_period : int, optional
-        RK4 steps per mesh period (None: the smallest multiple of samples_per_mesh_period with
-        omega_max h <= omega_h and at least min_steps).
+        RK4 steps per mesh period (None: the smallest multiple of 16 with omega_max h <= omega_h
+        and at least min_steps; of samples_per_mesh_period when that is larger).
     omega_h : float
         Largest omega_max h [-] of the automatic step, omega_max the faster of the highest natural
         frequency at peak mesh stiffness [rad/s] and the fastest damped rate [1/s], h the step [s];
@@ -48,7 +53,8 @@ class SolverOptions:
     min_steps : int
         Fewest RK4 steps per mesh period of the automatic step.
     samples_per_mesh_period : int
-        Saved states per mesh period.
+        Saved states per mesh period, at least (the plan saves n / d, d the largest divisor of the
+        steps n with n / d >= this; module docstring).
     settle_periods : int, optional
         Excitation periods integrated and discarded before recording (None: ten slowest decay
         times).
@@ -86,10 +92,10 @@ class SolverOptions:
             raise OptionsError(f"solver.omega_h = {self.omega_h!r}: between 0 and 2.5 (RK4 stability ends at 2.83)")
         if not (isinstance(self.deflection_limit, (int, float)) and self.deflection_limit > 1.0):
             raise OptionsError(f"solver.deflection_limit = {self.deflection_limit!r}: a number > 1")
-        if self.steps_per_mesh_period is not None and self.steps_per_mesh_period % self.samples_per_mesh_period:
+        if self.steps_per_mesh_period is not None and self.steps_per_mesh_period < self.samples_per_mesh_period:
             raise OptionsError(
-                f"solver.steps_per_mesh_period = {self.steps_per_mesh_period}: must be a multiple of "
-                f"samples_per_mesh_period = {self.samples_per_mesh_period}"
+                f"solver.steps_per_mesh_period = {self.steps_per_mesh_period}: at least the "
+                f"{self.samples_per_mesh_period} samples saved per mesh period (samples_per_mesh_period)"
             )
 
 
@@ -144,8 +150,7 @@ def plan(model: Model, options: SolverOptions, speed_ratio: float = 1.0, decay_t
     if options.steps_per_mesh_period is not None:
         n = options.steps_per_mesh_period
     else:
-        need = max(options.min_steps, math.ceil(rate * period.mesh_period / options.omega_h))
-        n = s * math.ceil(need / s)
+        n = automatic_steps(max(options.min_steps, math.ceil(rate * period.mesh_period / options.omega_h)), s)
     if rate * period.mesh_period / n > RK4_OMEGA_H_MAX:
         what = (f"the highest natural frequency {model.omega_max / 2 / math.pi:.0f} Hz" if rate == model.omega_max
                 else f"the fastest damped mode |lambda| = {rate:.4g} 1/s (highest natural frequency "
@@ -158,7 +163,21 @@ def plan(model: Model, options: SolverOptions, speed_ratio: float = 1.0, decay_t
     if settle is None:
         decay = slowest_decay_time(model) if decay_time is None else decay_time
         settle = max(1, math.ceil(10.0 * decay / period.period))
-    return Plan(period, n, settle, options.record_periods, s)
+    return Plan(period, n, settle, options.record_periods, saved_samples(n, s))
+
+
+def automatic_steps(need: int, samples: int) -> int:
+    """RK4 steps per mesh period for ``need`` steps (module docstring): the smallest multiple of
+    STEP_QUANTUM >= need, or of ``samples`` when that is more."""
+    n = STEP_QUANTUM * math.ceil(need / STEP_QUANTUM)
+    return n if samples <= n else samples * math.ceil(n / samples)
+
+
+def saved_samples(steps: int, samples: int) -> int:
+    """The samples per mesh period saved on ``steps`` steps when at least ``samples`` are asked for:
+    steps / d, d the largest divisor of steps with steps / d >= samples."""
+    d = max(k for k in range(1, steps // samples + 1) if steps % k == 0)
+    return steps // d
 
 
 @dataclass(frozen=True)
@@ -215,7 +234,8 @@ def speed_grid_steps(model: Model, options: SolverOptions, ratios: np.ndarray, e
     else:
         rate = max(model.omega_max, model.fastest_rate)
         need = np.maximum(options.min_steps, np.ceil(rate * mesh_period / options.omega_h))
-        n = s * np.ceil(need / s)
+        n = STEP_QUANTUM * np.ceil(need / STEP_QUANTUM)  # automatic_steps on the whole axis
+        n = np.where(s > n, s * np.ceil(n / s), n)
     if options.settle_periods is None:
         settle = np.maximum(1.0, np.ceil(10.0 * slowest_decay_time(model) / (period.mesh_periods * mesh_period)))
     else:
