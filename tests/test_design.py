@@ -219,7 +219,7 @@ def test_backlash_from_circumferential_play_and_from_thickness_allowances():
     j_wt = 0.1e-3
     gs = ep.GearSet.from_design(simple(circumferential_backlash=j_wt))
     np.testing.assert_allclose(assemble(gs).meshes.backlash, 0.5 * j_wt * math.cos(math.radians(20.0)), rtol=1e-9)
-    d = ep.GearSet.from_design(simple()).to_dict()
+    d = ep.GearSet.from_design(simple(circumferential_backlash=0.0)).to_dict()  # 0: no play of its own
     d["gears"]["s"]["thickness_allowance"] = -50e-6
     for n in range(1, 5):
         d["gears"][f"p{n}"]["thickness_allowance"] = -30e-6
@@ -241,7 +241,7 @@ def test_a_tip_relief_gives_the_loaded_transmission_error_in_a_quasi_static_run(
     gears/tolerances.loaded_mesh at the mesh's static force, through the error path only (the kernel
     is unchanged): within 2 % of its fluctuation at 15 r/min, and the dynamic part, excited by the kinks
     of delta(s), shrinks with the speed (at least 3 times from 60 to 15 r/min)."""
-    gs = ep.GearSet.from_design(simple()).with_overrides(
+    gs = ep.GearSet.from_design(simple(circumferential_backlash=0.0, bearing_stiffness=1e8, ring_support_stiffness=1e9)).with_overrides(
         {"gears.p*.tip_relief": 10e-6, "gears.p*.tip_relief_length": 1.5e-3})
     worst = {}
     for rpm in (60.0, 15.0):
@@ -294,6 +294,89 @@ def test_built_masses_are_steel_disks_and_annuli_of_the_face_width():
     assert gs.operating.torques["s"] == pytest.approx(4 * 1e5 * b * r_s, rel=1e-12)  # 100 N/mm on 4 sun meshes
     rav = ep.GearSet.from_design(ravigneaux())
     assert rav.body("b1").mass == pytest.approx(2 * STEEL_RHO * math.pi * 0.036**2 * 0.046, rel=1e-12)  # two gears
+
+
+def test_bearings_and_backlash_are_sized_from_the_design():
+    """Bearings 0.2 and the ring's torsional support 2 times ISO's c_gamma_alpha b of the sun mesh (by
+    hand), in u = r_b theta; every mesh's backlash half of AGMA 2002's j_bn,min = (2/3)(0.06 + 0.0005 a
+    + 0.03 m) mm at its centre distance; all stiffnesses grow as b and the masses as m^2 b, so a set
+    twice as large in module and face width has every natural frequency halved, and one only twice as
+    wide keeps them (fixed 1e8 N/m bearings would not)."""
+    gs = ep.GearSet.from_design(simple())
+    k_m = _iso_mean(26, 28, _epsilon(28, 26, 2e-3, False), 0.02)
+    for sup in gs.supports:
+        if sup.kind == "translational":
+            assert sup.stiffness == pytest.approx(0.2 * k_m, rel=1e-3), sup.name
+    ring_rb = 0.080 * math.cos(math.radians(20.0))
+    (ring_support,) = (s for s in gs.supports if s.name == "r_t")
+    assert ring_support.stiffness == pytest.approx(2 * k_m * ring_rb**2, rel=1e-3)
+    j_bn = (2 / 3) * (0.06 + 0.0005 * 54.0 + 0.03 * 2.0) * 1e-3  # a = m (z_s + z_p) / 2 = 54 mm
+    np.testing.assert_allclose(assemble(gs).meshes.backlash, 0.5 * j_bn, rtol=1e-12)
+    rav = ep.GearSet.from_design(ravigneaux())
+    a_ab = 4e-3 * (21 + 18) / 2
+    ab = rav.meshes.index(next(m for m in rav.meshes if m.name == "a1b1"))
+    assert assemble(rav).meshes.backlash[ab] == pytest.approx((0.06 + 0.0005e3 * a_ab + 0.12) * 1e-3 / 3, rel=1e-12)
+
+    def freqs(**kw):  # at 1 r/min: the carrier's centripetal term, which does not scale, is negligible
+        return np.array(ep.describe(ep.GearSet.from_design(simple(speed_rpm=1.0, **kw)))["natural_frequencies_Hz"][1:])
+
+    f = freqs()
+    np.testing.assert_allclose(freqs(face_width=0.04), f, rtol=1e-6)
+    np.testing.assert_allclose(freqs(module=4e-3, face_width=0.04), 0.5 * f, rtol=1e-6)
+    assert not np.allclose(freqs(bearing_stiffness=1e8, face_width=0.04), freqs(bearing_stiffness=1e8), rtol=1e-2)
+
+
+@pytest.mark.parametrize(("drive", "arm"), [(("s", "r"), 0.028), (("c", "r"), 0.108), (("r", "s"), 0.080),
+                                            (("s", "c"), 0.028), (("c", "s"), 0.108), (("r", "c"), 0.080)])
+def test_any_simple_drive_carries_the_torque_it_uses(drive, arm):
+    """Input and held member chosen: the file's torques are the input's alone, T = N F_t r (r the input's
+    arm: r_s, r_s + r_r, r_r), the held member has the torsional support, the third balances; the
+    applied power vanishes and every sun mesh carries F_t / cos(alpha) (F_t = 100 N/mm times b)."""
+    inp, held = drive
+    gs = ep.GearSet.from_design(simple(input=inp, held=held))
+    op = gs.operating
+    assert (op.input, op.held, op.balance) == (inp, held, ({"s", "c", "r"} - {inp, held}).pop())
+    assert op.torques == {inp: pytest.approx(4 * 1e5 * 0.02 * arm, rel=1e-12)}
+    assert [s.body for s in gs.supports if s.kind == "torsional"] == [held]
+    info = ep.describe(gs)
+    power = sum(t * info["speed_ratios"][b] for b, t in info["torques_Nm"].items())
+    assert abs(power) <= 1e-9 * max(abs(t) for t in info["torques_Nm"].values())
+    st = ep.static_equilibrium(gs)
+    sun = [f for n, f in zip(st.mesh_names, st.mesh_forces, strict=True) if n.startswith("sp")]
+    np.testing.assert_allclose(sun, 1e5 * 0.02 / math.cos(math.radians(20.0)), rtol=1e-9)
+
+
+@pytest.mark.parametrize(("design", "pattern"), [
+    (dict(module=2, face_width=20), r"^module = 2: module is in m: 2 m is larger than any gear's module "
+                                    r"\(0\.05 to 100 mm\); did you mean 0\.002 \(2 mm\)\?$"),
+    (dict(face_width=20), r"^face_width = 20: face width is in m: 20 m is 1e\+04 modules .* did you mean 0\.02 "
+                          r"\(20 mm\)\?$"),
+    (dict(input="p"), r"^input = 'p': one of s \(sun\), c \(carrier\), r \(ring\)$"),
+    (dict(input="r"), r"^held = 'r': a member other than the input$"),
+])
+def test_the_design_refuses_unit_slips_and_bad_drives(design, pattern):
+    with pytest.raises(ep.ModelError, match=pattern):
+        simple(**design)
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--module", "0.01", "--face-width", "0.22"],
+     "epicycle: error: --module 0.01: module is in mm: 0.01 mm is smaller than any gear's module (0.05 to 100 mm); "
+     "did you mean 10 mm?"),
+    (["--face-width", "0.02"], "epicycle: error: --face-width 0.02: face width is in mm: 0.02 mm is 0.01 modules"),
+    (["--input", "c", "--held", "c"], "epicycle: error: --held c: a member other than the input (--input c)"),
+])
+def test_new_refuses_a_unit_slip_in_one_line(cli, argv, message):
+    base = {"--sun": "28", "--planet": "26", "--ring": "80", "--module": "2", "--planets": "4", "--face-width": "20"}
+    base.update(dict(zip(argv[::2], argv[1::2], strict=True)))
+    r = cli("new", "simple", *[x for kv in base.items() for x in kv])
+    assert r.rc == 2 and r.out == "" and r.err.startswith(message) and r.err.count("\n") == 1, r.err
+
+
+def test_a_model_file_with_a_module_in_mm_is_implausible():
+    gs = ep.GearSet.from_design(simple()).with_overrides({"gears.s.face_width": 20.0})
+    found = ep.check_plausibility(gs)
+    assert found[0].key == "gears.s.face_width" and found[0].message.endswith("did you mean 0.02 (20 mm)?")
 
 
 @pytest.mark.parametrize(("design", "pattern"), [
@@ -376,7 +459,7 @@ def test_presets_and_built_sets_are_plausible():
 
 
 def test_unit_slips_are_reported_with_the_key_and_the_expected_order():
-    gs = ep.GearSet.from_design(simple())
+    gs = ep.GearSet.from_design(simple(circumferential_backlash=0.0))  # no play of its own: backlash is set below
     p1 = gs.body("p1")
     bad = gs.with_overrides({"bodies.p1.mass": 1000 * p1.mass, "meshes.sp2.backlash": 0.05e-3 * 1000})
     d = bad.to_dict()

@@ -17,6 +17,7 @@ import math
 from ..assembly import assemble
 from ..errors import ModelError, OptionsError
 from ..model import GearSet, RavigneauxDesign, SimpleDesign, dumps, parse_value
+from ..model.design_rules import unit_slip
 from .common import command, count, report_plausibility, write_stdout
 
 MM = 1e-3
@@ -66,10 +67,18 @@ def register(sub: argparse._SubParsersAction) -> None:
                        help="reference pressure angle [deg] (default 20)")
         q.add_argument("--speed", type=float, default=None, metavar="RPM",
                        help="input speed [r/min], 0 <= RPM <= 1e6 (default 3000)")
+        if layout == "simple":
+            q.add_argument("--input", choices=("s", "c", "r"), default="s",
+                           help="the driven member: s (sun), c (carrier) or r (ring) (default s)")
+            q.add_argument("--held", choices=("s", "c", "r"), default="r",
+                           help="the member held by its torsional support, not the input; the third member "
+                                "balances the torques (default r)")
         q.add_argument("--torque", type=float, default=None, metavar="NM",
-                       help="input torque [N m], > 0 (default: a line load of 100 N/mm on the input sun's meshes)")
+                       help="torque on the input member [N m], > 0 (default: that of a line load of 100 N/mm on "
+                            "the sun's meshes)")
         q.add_argument("--backlash", type=float, default=None, metavar="MM",
-                       help="circumferential backlash j_wt of every mesh [mm], >= 0 (default none)")
+                       help="circumferential backlash j_wt of every mesh [mm], >= 0 (default: the minimum j_bn,min "
+                            "= (2/3)(0.06 + 0.0005 a + 0.03 m) mm of AGMA 2002 / ISO/TR 10064-2 at each mesh)")
         q.add_argument("--ring-addendum", type=float, default=None, metavar="H",
                        help="ring addendum in modules [-] (default: 1, or the largest that meshes in 0.05 steps)")
         q.add_argument("--ring-rim", type=float, default=None, metavar="MM",
@@ -98,6 +107,9 @@ def _design(args: argparse.Namespace) -> SimpleDesign | RavigneauxDesign:
     for flag, value in (("--module", args.module), ("--face-width", args.face_width)):
         _positive(value, flag, allow_none=False)
     _positive(args.ring_rim, "--ring-rim")
+    slip = unit_slip(args.module * MM, args.face_width * MM, in_mm=True, flags=("--module", "--face-width"))
+    if slip:
+        raise OptionsError(slip)
     if args.backlash is not None and not (math.isfinite(args.backlash) and args.backlash >= 0):
         raise OptionsError(f"--backlash {args.backlash}: a finite length >= 0 [mm]")
     common = dict(
@@ -108,8 +120,11 @@ def _design(args: argparse.Namespace) -> SimpleDesign | RavigneauxDesign:
     )
     teeth = {field: getattr(args, flag[2:].replace("-", "_")) for field, flag in _TEETH[args.layout]}
     if args.layout == "simple":
+        if args.input == args.held:
+            raise OptionsError(f"--held {args.held}: a member other than the input (--input {args.input})")
         return SimpleDesign(**common, **teeth, speed_rpm=3000.0 if args.speed is None else args.speed,
-                            sun_shift=args.sun_shift, planet_shift=args.planet_shift, ring_shift=args.ring_shift)
+                            sun_shift=args.sun_shift, planet_shift=args.planet_shift, ring_shift=args.ring_shift,
+                            input=args.input, held=args.held)
     return RavigneauxDesign(**common, **teeth, speed_rpm=3000.0 if args.speed is None else args.speed)
 
 

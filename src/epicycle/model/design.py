@@ -35,10 +35,15 @@ J = m (r_o^2 + r^2) / 2; the carrier is a steel plate of a quarter of the face w
 R + r_p (the planets' pin radius plus reference radius, the larger for the Ravigneaux set), a
 rough estimate of side plates with windows: give bodies.c.mass and inertia when known.
 
-Operating point. The input torque, unless given, is that of a line load F_t / b = 100 N/mm on the
-input sun's meshes (the load above which ISO 6336-1 applies no light-load correction):
-T = N F_t r_sun. Bearings 1e8 N/m, the ring's torsional support 1e9 N/m in u = r_b theta,
-damping ratios 5 % (as the simple-planetary preset).
+Operating point. The simple set is driven by ``input`` (s, c or r) with ``held`` held by its
+torsional support and the third member balancing (s input, r held by default). The input torque,
+unless given, is that of a line load F_t / b = 100 N/mm on the sun's meshes (the load above which
+ISO 6336-1 applies no light-load correction): T = N F_t r on the input member, r = r_s (sun),
+r_r (ring) or r_s + r_r (carrier), reference radii; the file carries that torque on the input member.
+Bearings, the held member's torsional support and the backlash are sized from the design
+(model/design_rules.py: 0.2 and 2 times ISO's mesh stiffness of the input sun's mesh after Lin &
+Parker 1999, AGMA 2002 / ISO/TR 10064-2's minimum backlash) unless given; damping ratios 5 % (as
+the simple-planetary preset).
 """
 
 from __future__ import annotations
@@ -49,15 +54,23 @@ from typing import Any
 
 from ..errors import GeometryError, ModelError
 from ..gears.geometry import triangle_angle
-from ..gears.involute import GearGeometry, mesh_geometry, working_centre_distance
+from ..gears.involute import GearGeometry, mesh_geometry, working_centre_distance, working_pressure_angle
 from ..limits import CENTRE_DISTANCE_RTOL, MAX_PLANETS, check_speed_rpm
 from ..stiffness import STEEL
+from .design_rules import (
+    BEARING_RATIO,
+    RING_SUPPORT_RATIO,
+    minimum_backlash,
+    reference_mesh_stiffness,
+    unit_slip,
+)
 
 DESIGN_STIFFNESS = ("iso6336", "energy")
 NOMINAL_LINE_LOAD = 1e5  # N/m: F_t / b of the input sun's meshes when no torque is given (100 N/mm)
 DEFAULT_RIM = 3.0  # ring rim thickness s_R in modules
 ADDENDUM_STEP, ADDENDUM_MIN = 0.05, 0.5  # ring addenda tried, in modules
 CARRIER_PLATE = 0.25  # carrier plate thickness in face widths
+MEMBERS = ("s", "c", "r")  # the simple set's members that can be driven or held
 
 
 def _whole(key: str, value: object, low: int) -> None:
@@ -92,14 +105,17 @@ class _Common:
     ring_addendum: float | None = None
     ring_rim: float | None = None
     mesh_damping_ratio: float = 0.05
-    bearing_stiffness: float = 1e8
-    ring_support_stiffness: float = 1e9
+    bearing_stiffness: float | None = None
+    ring_support_stiffness: float | None = None
     support_damping_ratio: float = 0.05
     name: str | None = None
 
     def _check_common(self) -> None:
         _length("module", self.module)
         _length("face_width", self.face_width)
+        slip = unit_slip(self.module, self.face_width)
+        if slip:
+            raise ModelError(slip)
         _whole("planets", self.planets, 2)
         if self.planets > MAX_PLANETS:
             raise ModelError(f"planets = {self.planets}: at most {MAX_PLANETS}")
@@ -119,8 +135,8 @@ class _Common:
         _length("ring_rim", self.ring_rim, allow_none=True)
         _ratio("mesh_damping_ratio", self.mesh_damping_ratio, 0.0, 1.0)
         _ratio("support_damping_ratio", self.support_damping_ratio, 0.0, 1.0)
-        _length("bearing_stiffness", self.bearing_stiffness)
-        _length("ring_support_stiffness", self.ring_support_stiffness)
+        _length("bearing_stiffness", self.bearing_stiffness, allow_none=True)
+        _length("ring_support_stiffness", self.ring_support_stiffness, allow_none=True)
 
     @property
     def alpha(self) -> float:
@@ -164,19 +180,43 @@ class _Common:
             out["rim_thickness"] = rim
         return out
 
-    def mesh_entry(self, kind: str, a: str, b: str) -> dict[str, Any]:
+    def mesh_entry(self, kind: str, a: str, b: str, pair: tuple[GearGeometry, GearGeometry]) -> dict[str, Any]:
+        """A mesh; its play j_wt as given (0: none), else AGMA's j_bn,min at its centre distance as the
+        circumferential j_wt = j_bn / cos(alpha_w) [m] (so that b = j_bn / 2, docs/design.md section 4)."""
         out: dict[str, Any] = {"kind": kind, "gear_a": a, "gear_b": b, "stiffness": {"kind": self.stiffness},
                                "damping_ratio": float(self.mesh_damping_ratio)}
-        if self.circumferential_backlash is not None:
+        if self.circumferential_backlash is None:
+            j_bn = minimum_backlash(working_centre_distance(*pair), self.module)
+            out["circumferential_backlash"] = j_bn / math.cos(working_pressure_angle(*pair))
+        elif self.circumferential_backlash:
             out["circumferential_backlash"] = float(self.circumferential_backlash)
         return out
 
-    def supports(self, bodies: dict[str, dict[str, Any]], ring_base_radius: float) -> dict[str, dict[str, Any]]:
-        out = {n: {"body": n, "kind": "translational", "stiffness": float(self.bearing_stiffness), "floating": 1.0,
+    def supports(self, bodies: dict[str, dict[str, Any]], held: str, held_radius: float,
+                 mesh_stiffness: float) -> dict[str, dict[str, Any]]:
+        """Every body's bearing and the held member's torsional support (stiffness in u = held_radius theta)."""
+        k_b = BEARING_RATIO * mesh_stiffness if self.bearing_stiffness is None else self.bearing_stiffness
+        k_t = RING_SUPPORT_RATIO * mesh_stiffness if self.ring_support_stiffness is None else self.ring_support_stiffness
+        out = {n: {"body": n, "kind": "translational", "stiffness": float(k_b), "floating": 1.0,
                    "damping_ratio": float(self.support_damping_ratio)} for n in bodies}
-        out["r_t"] = {"body": "r", "kind": "torsional", "stiffness": self.ring_support_stiffness * ring_base_radius**2,
-                      "floating": 1.0, "damping_ratio": float(self.support_damping_ratio)}
+        out[f"{held}_t"] = {"body": held, "kind": "torsional", "stiffness": float(k_t * held_radius**2),
+                            "floating": 1.0, "damping_ratio": float(self.support_damping_ratio)}
         return out
+
+    def sizing_note(self, mesh_stiffness: float) -> str:
+        """The description's account of the defaults sized from the design (design_rules.py)."""
+        parts = []
+        if self.bearing_stiffness is None:
+            parts.append(f"bearings {BEARING_RATIO:g} k_m = {BEARING_RATIO * mesh_stiffness:.3g} N/m")
+        if self.ring_support_stiffness is None:
+            parts.append(f"held member's torsional support {RING_SUPPORT_RATIO:g} k_m = "
+                         f"{RING_SUPPORT_RATIO * mesh_stiffness:.3g} N/m in u = r theta")
+        if parts:
+            parts[-1] += (f", k_m = {mesh_stiffness:.3g} N/m the ISO 6336-1 mesh stiffness of the input sun's mesh "
+                          "(ratios of Lin & Parker 1999)")
+        if self.circumferential_backlash is None:
+            parts.append("backlash j_bn,min = (2/3)(0.06 + 0.0005 a + 0.03 m) mm of AGMA 2002 / ISO/TR 10064-2")
+        return "; " + "; ".join(parts) if parts else ""
 
     def ring_note(self, ring: GearGeometry) -> str:
         if self.ring_addendum is None and ring.addendum != 1.0:
@@ -252,25 +292,30 @@ class SimpleDesign(_Common):
     stiffness : {"iso6336", "energy"}
         The mesh-stiffness model of every mesh.
     speed_rpm : float
-        Speed of the sun [r/min].
+        Speed of the input member [r/min].
     torque : float, optional
-        Torque on the sun [N m] (None: the nominal line load).
+        Torque on the input member [N m] (None: the nominal line load on the sun's meshes).
     circumferential_backlash : float, optional
-        Play j_wt of every mesh [m] (None: no backlash).
+        Play j_wt of every mesh [m] (None: AGMA 2002's minimum j_bn,min at each mesh; 0: none).
     ring_addendum : float, optional
         The ring's addendum [multiples of m] (None: the largest that meshes).
     ring_rim : float, optional
         The ring's rim thickness [m] (None: 3 m).
     mesh_damping_ratio : float
         Damping ratio xi of every mesh [-].
-    bearing_stiffness : float
-        Translational stiffness of every bearing [N/m].
-    ring_support_stiffness : float
-        Torsional stiffness of the ring's support [N/m in u = r_b theta].
+    bearing_stiffness : float, optional
+        Translational stiffness of every bearing [N/m] (None: 0.2 k_m, design_rules.py).
+    ring_support_stiffness : float, optional
+        Torsional stiffness of the held member's support [N/m in u = r theta, r its base radius or the
+        carrier's pin radius] (None: 2 k_m, design_rules.py).
     support_damping_ratio : float
         Damping ratio of every support [-].
     name : str, optional
         The set's name (None: from the teeth).
+    input : {"s", "c", "r"}
+        The driven member (sun, carrier or ring).
+    held : {"s", "c", "r"}
+        The member held by its torsional support (another than the input); the third balances.
     """
 
     sun: int
@@ -279,6 +324,8 @@ class SimpleDesign(_Common):
     sun_shift: float = 0.0
     planet_shift: float = 0.0
     ring_shift: float = 0.0
+    input: str = "s"
+    held: str = "r"
 
     def __post_init__(self) -> None:
         for key in ("sun", "planet", "ring"):
@@ -286,6 +333,11 @@ class SimpleDesign(_Common):
         for key in ("sun_shift", "planet_shift", "ring_shift"):
             _ratio(key, getattr(self, key), -1.0, 1.0)
         self._check_common()
+        for key in ("input", "held"):
+            if getattr(self, key) not in MEMBERS:
+                raise ModelError(f"{key} = {getattr(self, key)!r}: one of s (sun), c (carrier), r (ring)")
+        if self.input == self.held:
+            raise ModelError(f"held = {self.held!r}: a member other than the input")
         s, p = self.gear(self.sun, self.sun_shift), self.gear(self.planet, self.planet_shift)
         r0 = self.gear(self.ring, self.ring_shift, True)
         if self.ring <= self.planet:
@@ -321,22 +373,27 @@ class SimpleDesign(_Common):
             name = f"p{n}"
             bodies[name] = self.body("planet", mp, jp, pin_radius=a_w, pin_angle_deg=360.0 * (n - 1) / self.planets)
             gears[name] = self.gear_entry(name, p)
-            meshes[f"sp{n}"] = self.mesh_entry("sp", "s", name)
-            meshes[f"rp{n}"] = self.mesh_entry("rp", name, "r")
-        torque = self.torque if self.torque is not None else self.planets * NOMINAL_LINE_LOAD * b * s.reference_radius
+            meshes[f"sp{n}"] = self.mesh_entry("sp", "s", name, (s, p))
+            meshes[f"rp{n}"] = self.mesh_entry("rp", name, "r", (p, r))
+        arm = {"s": s.reference_radius, "r": r.reference_radius, "c": s.reference_radius + r.reference_radius}
+        torque = self.torque if self.torque is not None else self.planets * NOMINAL_LINE_LOAD * b * arm[self.input]
         name = self.name or f"simple-{self.sun}-{self.planet}-{self.ring}"
+        k_m = reference_mesh_stiffness(s, p, b)
+        (balance,) = (m for m in MEMBERS if m not in (self.input, self.held))
+        held_radius = {"s": s.base_radius, "r": r.base_radius, "c": a_w}[self.held]
+        drive = "" if (self.input, self.held) == ("s", "r") else f"; input {self.input}, held {self.held}"
         return {
             "name": name,
             "description": (
                 f"Simple planetary set z = {self.sun}/{self.planet}/{self.ring}, m = {self.module * 1e3:g} mm, "
                 f"{self.planets} planets, b = {b * 1e3:g} mm, {self.stiffness} mesh stiffness; masses and inertias of "
-                f"steel disks (docs/design.md){self.ring_note(r)}"
+                f"steel disks (docs/design.md){self.ring_note(r)}{drive}{self.sizing_note(k_m)}"
             ),
-            "operating": {"input": "s", "speed_rpm": float(self.speed_rpm), "held": "r", "balance": "c",
-                          "torques": {"s": float(torque)}},
+            "operating": {"input": self.input, "speed_rpm": float(self.speed_rpm), "held": self.held,
+                          "balance": balance, "torques": {self.input: float(torque)}},
             "options": {},
             "bodies": bodies, "gears": gears, "meshes": meshes,
-            "supports": self.supports(bodies, r.base_radius),
+            "supports": self.supports(bodies, self.held, held_radius, k_m),
         }
 
 
@@ -379,17 +436,17 @@ class RavigneauxDesign(_Common):
     torque : float, optional
         Torque on s1 [N m] (None: the nominal line load).
     circumferential_backlash : float, optional
-        Play j_wt of every mesh [m] (None: no backlash).
+        Play j_wt of every mesh [m] (None: AGMA 2002's minimum j_bn,min at each mesh; 0: none).
     ring_addendum : float, optional
         The ring's addendum [multiples of m] (None: the largest that meshes).
     ring_rim : float, optional
         The ring's rim thickness [m] (None: 3 m).
     mesh_damping_ratio : float
         Damping ratio xi of every mesh [-].
-    bearing_stiffness : float
-        Translational stiffness of every bearing [N/m].
-    ring_support_stiffness : float
-        Torsional stiffness of the ring's support [N/m in u = r_b theta].
+    bearing_stiffness : float, optional
+        Translational stiffness of every bearing [N/m] (None: 0.2 k_m, design_rules.py).
+    ring_support_stiffness : float, optional
+        Torsional stiffness of the ring's support [N/m in u = r_b theta] (None: 2 k_m, design_rules.py).
     support_damping_ratio : float
         Damping ratio of every support [-].
     name : str, optional
@@ -459,10 +516,11 @@ class RavigneauxDesign(_Common):
             gears[an] = self.gear_entry(an, a)
             gears[f"{bn}A"] = self.gear_entry(bn, b)
             gears[f"{bn}B"] = self.gear_entry(bn, b)
-            meshes[f"s1{an}"] = self.mesh_entry("s1a", "s1", an)
-            meshes[f"{an}{bn}"] = self.mesh_entry("ab", an, f"{bn}A")
-            meshes[f"r{bn}"] = self.mesh_entry("rb", f"{bn}A", "r")
-            meshes[f"s2{bn}"] = self.mesh_entry("s2b", "s2", f"{bn}B")
+            meshes[f"s1{an}"] = self.mesh_entry("s1a", "s1", an, (s1, a))
+            meshes[f"{an}{bn}"] = self.mesh_entry("ab", an, f"{bn}A", (a, b))
+            meshes[f"r{bn}"] = self.mesh_entry("rb", f"{bn}A", "r", (b, r))
+            meshes[f"s2{bn}"] = self.mesh_entry("s2b", "s2", f"{bn}B", (s2, b))
+        k_m = reference_mesh_stiffness(s1, a, w)
         torque = self.torque if self.torque is not None else self.planets * NOMINAL_LINE_LOAD * w * s1.reference_radius
         name = self.name or f"ravigneaux-{self.sun1}-{self.sun2}-{self.planet_a}-{self.planet_b}-{self.ring}"
         return {
@@ -471,10 +529,11 @@ class RavigneauxDesign(_Common):
                 f"Ravigneaux set z = s1 {self.sun1}, s2 {self.sun2}, a {self.planet_a}, b {self.planet_b}, "
                 f"r {self.ring}, m = {self.module * 1e3:g} mm, {self.planets} planet pairs, b = {w * 1e3:g} mm, "
                 f"{self.stiffness} mesh stiffness; masses and inertias of steel disks (docs/design.md){self.ring_note(r)}"
+                f"{self.sizing_note(k_m)}"
             ),
             "operating": {"input": "s1", "speed_rpm": float(self.speed_rpm), "held": "r", "balance": "s2",
                           "torques": {"s1": float(torque)}},
             "options": {},
             "bodies": bodies, "gears": gears, "meshes": meshes,
-            "supports": self.supports(bodies, r.base_radius),
+            "supports": self.supports(bodies, "r", r.base_radius, k_m),
         }

@@ -21,7 +21,9 @@ Checks (docs/design.md):
   have teeth and a module, against ISO 6336-1's c_gamma_alpha b (stiffness/iso6336.py) at the
   zero-backlash centre distance; without a face width, against c_gamma_alpha times a face width of
   10 modules (a typical b / m), so the band is that of b from 1 to 100 modules;
-* backlash: a play 2 b (or j_wt, or a thickness allowance) larger than the module.
+* backlash: a play 2 b (or j_wt, or a thickness allowance) larger than the module;
+* design data: a module outside 0.05 to 100 mm or a face width outside 0.5 to 200 modules
+  (design_rules.unit_slip, naming the likely unit).
 """
 
 from __future__ import annotations
@@ -34,6 +36,7 @@ from ..gears.involute import mesh_geometry
 from ..limits import PLAUSIBLE_FACTOR
 from ..stiffness.iso6336 import iso6336_wave
 from .design import DEFAULT_RIM
+from .design_rules import unit_slip
 from .gearset import GearSet
 from .parts import Gear
 
@@ -77,6 +80,20 @@ def _gear_mass(g: Gear) -> float:
 
 def _reference_radius(g: Gear) -> float:
     return g.module * g.teeth / 2.0 if g.has_geometry else g.base_radius / math.cos(math.radians(g.pressure_angle_deg))
+
+
+def _gears(gs: GearSet) -> list[Plausibility]:
+    out = []
+    for g in gs.gears:
+        if not g.has_geometry:
+            continue
+        width = TYPICAL_FACE_WIDTH * g.module if g.face_width is None else float(g.face_width)
+        slip = unit_slip(g.module, width, flags=(f"gears.{g.name}.module", f"gears.{g.name}.face_width"))
+        if slip:
+            key = slip.partition(" = ")[0]
+            value, expected = (g.module, 0.01) if key.endswith("module") else (width, TYPICAL_FACE_WIDTH * g.module)
+            out.append(Plausibility(key, value, expected, slip))
+    return out
 
 
 def _bodies(gs: GearSet) -> list[Plausibility]:
@@ -162,7 +179,7 @@ def check_plausibility(gs: GearSet, strict: bool = False) -> tuple[Plausibility,
     tuple of Plausibility
         Empty when nothing is implausible.
     """
-    found = tuple(_bodies(gs) + _meshes(gs))
+    found = tuple(_gears(gs) + _bodies(gs) + _meshes(gs))
     if strict and found:
         raise ModelError(f"{found[0].message} (strict: {len(found)} implausible value{'s' if len(found) > 1 else ''})")
     return found
