@@ -268,7 +268,7 @@ REFUSALS = [
     ("s1-error", ["--set", "s1_error=none"], ["s1_error = 'none'", "eccentricity"]),
     ("record-0", ["--record", "0"], ["--record 0: a whole number", ">= 1"]),  # the flag typed (issue 14)
     ("settle-negative", ["--settle", "-1"], ["--settle -1: a whole number", ">= 0"]),
-    ("steps-odd", ["--steps", "17"], ["--steps 17: must be a multiple"]),
+    ("steps-odd", ["--steps", "17", "--samples", "4"], ["--samples 4: must divide --steps 17"]),
     ("lumped-preset", ["--preset", "lin-parker-1999", "--speed", "1000"], ["gears.s.teeth", "mesh frequency"]),
     ("missing-file", ["no/such/model.toml"], ["model file 'no/such/model.toml'", "No such file"]),
     ("file-and-preset", ["model.toml", "--preset", "simple-planetary"], ["not both"]),

@@ -290,3 +290,30 @@ def add_lanes_argument(p: argparse.ArgumentParser) -> None:
 def lanes_of(args: argparse.Namespace) -> int:
     """--lanes, checked."""
     return check_lanes(args.lanes, "--lanes")
+
+
+# saved states per mesh period of simulate and orbit: a polygon through N samples of a harmonic k of
+# the mesh frequency departs from it by at most 1 - cos(pi k / N) of its amplitude: at 64, 0.12 % at
+# the mesh frequency and 1.1 % at its third harmonic (at the former 16: 1.9 % and 17 %, visible corners)
+SMOOTH_SAMPLES = 64
+
+
+def add_samples_argument(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--samples", type=count, default=None, metavar="N",
+                   help=f"saved states per mesh period, N >= 1; the RK4 steps per mesh period rise to a multiple of "
+                        f"N (default {SMOOTH_SAMPLES}: a polygon through them stays within 0.12 %% of a "
+                        f"mesh-frequency and 1.1 %% of a third-harmonic oscillation; with --steps, its largest "
+                        f"divisor up to {SMOOTH_SAMPLES})")
+
+
+def samples_of(args: argparse.Namespace, steps: int | None = None) -> int:
+    """--samples, checked; by default SMOOTH_SAMPLES, or the largest divisor of --steps up to it."""
+    if args.samples is not None:
+        if args.samples < 1:
+            raise OptionsError(f"--samples {args.samples}: a whole number >= 1 (saved states per mesh period)")
+        if steps is not None and steps % args.samples:
+            raise OptionsError(f"--samples {args.samples}: must divide --steps {steps}")
+        return int(args.samples)
+    if steps is None or steps < 1:
+        return SMOOTH_SAMPLES
+    return max(d for d in range(1, min(steps, SMOOTH_SAMPLES) + 1) if steps % d == 0)

@@ -22,12 +22,14 @@ from .common import (
     add_json_argument,
     add_lyapunov_argument,
     add_model_arguments,
+    add_samples_argument,
     build_model,
     command,
     count,
     detail,
     echo,
     print_json,
+    samples_of,
     write_stdout,
 )
 from .outputs import announce, flag_names, out_folder, progress_bar, write_simulation
@@ -82,6 +84,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="record length in excitation periods, N >= 1 (one Poincare point each; default 30)")
     p.add_argument("--steps", type=count, default=None, metavar="N",
                    help="RK4 steps per mesh period, N >= 4 (default: from the highest natural frequency)")
+    add_samples_argument(p)
     p.add_argument("--no-errors", action="store_true", help="leave the model's error terms out")
     p.add_argument("--no-figures", action="store_true", help="write the NetCDF file only")
     p.add_argument("--dense", type=count, default=8, metavar="N",
@@ -181,7 +184,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         raise OptionsError(f"--dense {args.dense}: a whole number from 1 to 64 (points per saved interval)")
     with flag_names():
         options = SolverOptions(settle_periods=args.settle, record_periods=args.record,
-                                steps_per_mesh_period=args.steps, with_errors=not args.no_errors)
+                                steps_per_mesh_period=args.steps, with_errors=not args.no_errors,
+                                samples_per_mesh_period=samples_of(args, args.steps))
         est = estimate_simulation(gs, options=options, figures=0 if args.no_figures else FIGURES,
                                   extra_periods=2 * LYAPUNOV_PERIODS if args.lyapunov else 0)
     est.check(f"simulate at {gs.operating.speed_rpm:g} r/min", "use a shorter --record, or a higher --speed")

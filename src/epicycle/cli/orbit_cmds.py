@@ -33,8 +33,20 @@ from ..analysis.response import FIGURE_BYTES
 from ..errors import EpicycleError, OptionsError
 from ..limits import check_speed_rpm
 from ..plots.save import figure_bytes
-from ..simulation import Estimate
-from .common import add_model_arguments, build_model, command, count, detail, echo, parse_speeds, print_json, speeds_help
+from ..simulation import Estimate, SolverOptions
+from .common import (
+    add_model_arguments,
+    add_samples_argument,
+    build_model,
+    command,
+    count,
+    detail,
+    echo,
+    parse_speeds,
+    print_json,
+    samples_of,
+    speeds_help,
+)
 from .outputs import announce, flag_names, out_folder, progress_bar, write_outputs
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -60,6 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--settle", type=count, default=None, metavar="N",
                    help="excitation periods simulated before shooting, N >= 0 (default: ten slowest decay times, "
                         "at least 3)")
+    add_samples_argument(p)
     p.add_argument("--out", default=None, metavar="DIR", help="output folder for orbit.nc and orbit.png (default: none)")
     p.set_defaults(func=cmd_orbit)
 
@@ -167,7 +180,8 @@ def cmd_orbit(args: argparse.Namespace) -> int:
         gs = gs.with_speed(check_speed_rpm(args.speed, "--speed", positive=True))
     if args.settle is not None and args.settle < 0:
         raise OptionsError(f"--settle {args.settle}: a whole number >= 0")
-    options = OrbitOptions(periods=_periods(args.periods), settle_periods=args.settle)
+    options = OrbitOptions(periods=_periods(args.periods), settle_periods=args.settle,
+                           solver=SolverOptions(samples_per_mesh_period=samples_of(args)))
     out = _checked(estimate_orbit(gs, options), 1, args.out,
                    f"the period-{options.periods} orbit at {gs.operating.speed_rpm:g} r/min",
                    f"use a higher --speed ({SPEED_ADVICE}), a shorter --settle or fewer --periods", "orbit")

@@ -36,6 +36,7 @@ FLAGS = {
     "solver.steps_per_mesh_period": "--steps",
     "solver.record_periods": "--record",
     "solver.settle_periods": "--settle",
+    "solver.samples_per_mesh_period": "--samples",
     "bifurcation.record": "--record",
     "bifurcation.settle": "--settle",
     "bifurcation.steps": "--steps",
