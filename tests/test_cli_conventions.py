@@ -255,7 +255,7 @@ def test_sweep_prints_a_row_per_value_of_the_other_axis(cli, tmp_path):
         assert re.fullmatch(r"[\d.]+ at (1000|2000) r/min, rp [\d.]+ at (1000|2000) r/min", worst), row
 
 
-SPEEDS_RULE = re.compile(r"0 (<=?) FROM < TO <= 1e\+06, STEP > 0")
+SPEEDS_RULE = re.compile(r"0 (<=?) FROM <= TO <= 1e\+06, STEP > 0 \(FROM = TO: that one speed\)")
 
 
 @pytest.mark.parametrize("path", sorted(p for p, q in LEAVES.items() if any("--speeds" in a.option_strings

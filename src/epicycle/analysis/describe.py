@@ -14,6 +14,8 @@ from ..errors import EpicycleError
 from ..linalg import single_thread
 from ..model import GearSet
 
+ROUND_OFF = 1e-12  # speeds below this fraction of the fastest are exactly 0 (a held member)
+
 
 def describe(gs: GearSet) -> dict[str, Any]:
     """The numbers ``epicycle show`` prints about a gear set, as a dict.
@@ -43,6 +45,9 @@ def describe(gs: GearSet) -> dict[str, Any]:
     kin = model.kinematics
     i_in = model.bodies.index(gs.operating.input)
     unit = kin.omega / kin.omega[i_in] if kin.omega[i_in] else kin.omega
+    # a held member's or a held carrier's speed is the round-off of the kinematic solve (8e-17): 0
+    unit = np.where(np.abs(unit) <= ROUND_OFF * np.max(np.abs(unit)), 0.0, unit)
+    carrier = kin.omega_carrier if abs(kin.omega_carrier) > ROUND_OFF * np.max(np.abs(kin.omega)) else 0.0
     with single_thread():
         w = np.linalg.eigvalsh(model.K / np.sqrt(np.outer(model.mass, model.mass)))
     freqs = np.sqrt(np.clip(w, 0.0, None)) / (2 * math.pi)
@@ -53,7 +58,7 @@ def describe(gs: GearSet) -> dict[str, Any]:
     return {
         "name": gs.name,
         "speed_ratios": {b: float(u) for b, u in zip(model.bodies, unit, strict=True) if gs.body(b).kind != "planet"},
-        "carrier_speed_rpm": float(kin.omega_carrier * 60 / (2 * math.pi)),
+        "carrier_speed_rpm": float(carrier * 60 / (2 * math.pi)),
         "torques_Nm": {k: float(v) for k, v in model.torques.items()},
         "mesh_frequency_Hz": float(kin.mesh_frequency[0] / (2 * math.pi)),
         "excitation_mesh_periods": per,

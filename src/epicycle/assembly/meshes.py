@@ -24,6 +24,7 @@ one without profile shift.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -165,7 +166,7 @@ def mesh_contexts(
             if m.stiffness_model.needs_geometry or ga.tip_relief is not None or gb.tip_relief is not None:
                 raise ModelError(f"meshes.{m.name}: {exc}") from None
             contexts.append(None)
-            notes.append(str(exc))
+            notes.append(_named(str(exc), gs, ga, gb))
             continue
         widths = [g.face_width for g in (ga, gb) if g.face_width is not None]
         contexts.append(MeshContext(
@@ -175,6 +176,25 @@ def mesh_contexts(
         ))
         notes.append("")
     return contexts, notes
+
+
+def _named(note: str, gs: GearSet, ga: Gear, gb: Gear) -> str:
+    """A geometry note in the set's own names: "the tip of gear b" (the mesh's second gear) as "the
+    tip of ring r", a planet's gear with its number as N ("planet gear bNA"), so that the note reads
+    the same for every planet of a mesh type."""
+    def who(g: Gear) -> str:
+        if g.internal:
+            return f"ring {g.name}"
+        if gs.body(g.body).kind == "planet":
+            return f"planet gear {re.sub(r'[0-9]+', 'N', g.name)}"
+        return f"gear {g.name}"
+
+    for label, tip, mate in (("a", ga, gb), ("b", gb, ga)):
+        if f"the tip of gear {label} (" in note:
+            note = note.replace(f"the tip of gear {label} (", f"the tip of {who(tip)} (")
+            note = note.replace("the involute of its mate", f"the involute of its mate, {who(mate)}")
+            note = note.replace("this mesh needs a tip radius", f"{who(tip)} needs a tip radius")
+    return note
 
 
 def effective_backlash(gs: GearSet, contexts: list[MeshContext | None], loas: list[LineOfAction]) -> np.ndarray:

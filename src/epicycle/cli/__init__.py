@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import difflib
 import os
 import signal
 import sys
@@ -43,10 +44,52 @@ def _stderr(line: str) -> None:
             pass
 
 
+_ARGV: list[str] = []  # the command line being parsed (_Parser.parse_args), for a sub-command's error
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, exit 2, as for every other refusal
+        if message.startswith("the following arguments are required"):  # a misspelt one is the likelier slip
+            known = _options(self)
+            typos = [t.split("=", 1)[0] for t in _ARGV if t.startswith("--")]
+            typos = [t for t in typos if not any(k.startswith(t) for k in known)]
+            if typos:
+                message = _suggest(self, typos[0])
         _stderr(f"epicycle: error: {message}")
         raise SystemExit(2)
+
+    def parse_args(self, args: Any = None, namespace: Any = None) -> Any:
+        """As argparse's, with an unknown option answered by the closest option of its command."""
+        argv = [str(a) for a in (sys.argv[1:] if args is None else args)]
+        _ARGV[:] = argv
+        ns, extras = self.parse_known_args(argv, namespace)
+        if extras:
+            self.error(_unrecognized(self, argv, [str(e) for e in extras]))
+        return ns
+
+
+def _options(command: argparse.ArgumentParser) -> list[str]:
+    return [o for a in command._actions for o in a.option_strings if o.startswith("--")]
+
+
+def _suggest(command: argparse.ArgumentParser, typed: str) -> str:
+    close = difflib.get_close_matches(typed, _options(command), n=1, cutoff=0.6)
+    hint = f"; did you mean {close[0]}?" if close else f" (the options: {command.prog} --help)"
+    return f"unrecognized arguments: {typed}{hint}"
+
+
+def _unrecognized(top: argparse.ArgumentParser, argv: list[str], extras: list[str]) -> str:
+    """"unrecognized arguments: --sped; did you mean --speed?" (difflib over the options of the command
+    the line names); argparse's message for a stray positional argument."""
+    options = [e for e in extras if e.startswith("--")]
+    if not options:
+        return f"unrecognized arguments: {' '.join(extras)}"
+    command = top
+    for token in argv:
+        subs = [a for a in command._actions if isinstance(a, argparse._SubParsersAction)]
+        if subs and token in subs[0].choices:
+            command = subs[0].choices[token]
+    return _suggest(command, options[0].split("=", 1)[0])
 
 
 def parser() -> argparse.ArgumentParser:

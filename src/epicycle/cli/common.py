@@ -232,7 +232,7 @@ def print_json(data: Any) -> None:
 def speeds_rule(positive: bool) -> str:
     """The rule of --speeds FROM:TO:STEP, the same in its help and its refusal: 0 < FROM for a time
     response (positive), 0 <= FROM for the linear analyses (a Campbell diagram starts at rest)."""
-    return f"0 {'<' if positive else '<='} FROM < TO <= {MAX_SPEED_RPM:g}, STEP > 0"
+    return f"0 {'<' if positive else '<='} FROM <= TO <= {MAX_SPEED_RPM:g}, STEP > 0 (FROM = TO: that one speed)"
 
 
 def speeds_help(positive: bool) -> str:
@@ -249,7 +249,7 @@ def parse_speeds(text: str, positive: bool = False) -> np.ndarray:
     if not m:
         raise OptionsError(f"--speeds {text!r}: expected {form}")
     lo, hi, step = (float(g) for g in m.groups())
-    if not ((0 < lo if positive else 0 <= lo) and lo < hi <= MAX_SPEED_RPM and step > 0):
+    if not ((0 < lo if positive else 0 <= lo) and lo <= hi <= MAX_SPEED_RPM and step > 0):
         raise OptionsError(f"--speeds {text!r}: expected {form}")
     count = math.floor((hi - lo) / step * (1 + 1e-12)) + 1
     if count + 1 > MAX_SPEEDS:

@@ -89,7 +89,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                            "the set itself keeps its own floating (default case: the input member, w = 0)")
     p.add_argument("--torques", default=None, metavar="FROM:TO:STEP",
                    help="input torques [N m], 0 < FROM < TO, STEP > 0, at most 10000 values (default: 40 values, "
-                        "geometric, 1 %% to 200 %% of the model's input torque)")
+                        "geometric, 1 %% to 200 %% of the model's input torque, and that rated torque)")
     p.add_argument("--pin-error", default=None, metavar="BODY=AMPLITUDE", help=PIN_HELP)
     p.add_argument("--pin-direction", default="both", choices=(*PIN_DIRECTIONS, "both"),
                    help="tangential, radial or both (default both; see --pin-error)")
@@ -167,8 +167,8 @@ def _pair(text: str | None, flag: str) -> tuple[str, float] | None:
 
 
 def _torques(text: str | None, nominal: float) -> np.ndarray:
-    if text is None:
-        return np.geomspace(0.01, 2.0, 40) * abs(nominal)
+    if text is None:  # with the rated torque itself among them
+        return np.unique(np.append(np.geomspace(0.01, 2.0, 40), 1.0)) * abs(nominal)
     return _range(text)
 
 
@@ -208,12 +208,17 @@ def cmd_load_sharing(args: argparse.Namespace) -> int:
         return 0
     echo(f"{gs.name}: static LSC against input torque on {op.input} ({torques[0]:.4g}-{torques[-1]:.4g} N m, "
           f"{torques.size} values), contact with backlash")
-    shown = sorted({0, torques.size // 4, torques.size // 2, torques.size - 1})
-    echo(f"{'case':44s} {'type':6s} " + " ".join(f"{torques[i]:>10.4g}" for i in shown) + "  [N m]")
+    rated = abs(op.torques.get(op.input, 0.0))
+    at_rated = [i for i in range(torques.size) if rated and abs(torques[i] - rated) <= 1e-9 * rated]
+    shown = sorted({0, torques.size // 4, torques.size // 2, torques.size - 1, *at_rated})
+    echo(f"{'case':44s} {'type':6s} " + " ".join(f"{torques[i]:>10.4g}" if i not in at_rated else
+                                               f"{f'{torques[i]:.4g}*':>10s}" for i in shown) + "  [N m]")
     for case, per_kind in data["lsc"].items():
         for kind, values in per_kind.items():
             cells = " ".join(f"{values[i]:10.4f}" if values[i] is not None else f"{'-':>10s}" for i in shown)
             echo(f"{case:44s} {kind:6s} {cells}")
+    if at_rated:
+        echo(f"* the model's rated torque (operating.torques.{op.input})")
     for src, v in data["k_gamma"].items():
         echo(f"K_gamma {v:.2f} for {data['planets']} planets: {src}")
     echo("wrote " + ", ".join(str(p) for p in written))

@@ -93,6 +93,9 @@ def _write_modal(res, out: Path) -> list[Path]:
 
 def cmd_campbell(args: argparse.Namespace) -> int:
     speeds = parse_speeds(args.speeds)
+    if speeds.size < 2:
+        raise OptionsError(f"--speeds {args.speeds}: a Campbell diagram needs at least two speeds (FROM < TO); "
+                           "for one speed: epicycle modal --speed RPM")
     if not 1 <= args.harmonics <= MAX_HARMONICS:
         raise OptionsError(f"--harmonics {args.harmonics}: a whole number from 1 to {MAX_HARMONICS}")
     gs = build_model(args)

@@ -138,7 +138,10 @@ def cmd_show(args: argparse.Namespace) -> int:
     for name, note in info["mesh_notes"].items():
         notes.setdefault(note, []).append(name)
     for note, names in notes.items():
-        echo(f"no contact ratio for {', '.join(names)}: {note}")
+        lumped = all(info["meshes"][n]["model"] in ("harmonic", "table") for n in names)
+        tail = (f" (the {info['meshes'][names[0]]['model']} stiffness of these meshes needs no contact ratio: they run as "
+                "given)") if lumped and "interference" in note else ""
+        echo(f"no contact ratio for {', '.join(names)}: {note}{tail}")
     return 0
 
 

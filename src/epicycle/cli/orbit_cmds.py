@@ -97,6 +97,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--periods", type=count, default=1, metavar="K",
                    help="period of the first orbit in excitation periods, 1 <= K <= 32 (default 1)")
     p.add_argument("--switch", action="store_true", help="also continue the period-2k branch of every period doubling")
+    p.add_argument("--max-points", type=count, default=BranchOptions().continuation.max_points, metavar="N",
+                   help="at most N orbits on the branch, N >= 2; it stops there, reported as stopped at 'points' "
+                        f"(default {BranchOptions().continuation.max_points})")
     p.add_argument("--mesh", default=None, metavar="MESH", help="mesh whose deflection is drawn (default: the first)")
     p.add_argument("--over", default=None, metavar="FILE.nc",
                    help="draw the branch over this brute-force result: epicycle bifurcation's bifurcation.nc "
@@ -206,7 +209,8 @@ def cmd_orbit(args: argparse.Namespace) -> int:
         echo(f"  LSC {kind:5s} max {st['max']:.4f}  mean {st['mean']:.4f}  apart {100 * st['contact_loss_fraction']:.1f}%")
     n = gs.operating.speed_rpm
     amp = np.ptp(orbit.response.dataset.mesh_deflection.values, axis=0)
-    echo(f"  mesh deflection range along the orbit: {1e6 * amp.min():.3g}-{1e6 * amp.max():.3g} um at {n:g} r/min")
+    echo(f"  peak-to-peak mesh deflection along the orbit: {1e6 * amp.min():.3g} to {1e6 * amp.max():.3g} um "
+         f"(smallest and largest of the {amp.size} meshes) at {n:g} r/min")
     if written:
         echo("wrote " + ", ".join(written))
     return 0
@@ -275,7 +279,10 @@ def cmd_continue(args: argparse.Namespace) -> int:
     _check_parameter(gs, args.parameter, (args.start, args.end))
     diagram, response = _over(args, gs) if args.over is not None else (None, None)
     solver = response_solver(response) if response is not None else BranchOptions().solver
-    options = BranchOptions(periods=_periods(args.periods), switch=args.switch, solver=solver)
+    if args.max_points < 2:
+        raise OptionsError(f"--max-points {args.max_points}: a whole number >= 2")
+    options = BranchOptions(periods=_periods(args.periods), switch=args.switch, solver=solver,
+                            continuation=dataclasses.replace(BranchOptions().continuation, max_points=args.max_points))
     speed = args.parameter in ("speed", "speed_rpm")
     out = _checked(estimate_branch(gs, args.parameter, args.start, args.end, options), 2, args.out,
                    f"the branch in {args.parameter} from {args.start:g} to {args.end:g}",

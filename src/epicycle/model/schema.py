@@ -337,9 +337,12 @@ def set_path(data: dict[str, Any], key: str, value: Any) -> None:
             if not isinstance(node, dict):
                 raise ModelError(f"--set {key}: {'.'.join(parts[:depth])} is a value, not a table")
             matches = [k for k in node if fnmatch.fnmatchcase(k, part)]
+            if last and part in _BACKLASH and depth == 2 and parts[0] == "meshes":
+                node.pop(_BACKLASH[part], None)  # one source of backlash: the one set replaces the other
             if not matches:
                 if last and not any(ch in part for ch in "*?[") and node is not data:
-                    if _optional_field(parts, depth) or (depth > 0 and parts[depth - 1] == "torques"):
+                    if (_optional_field(parts, depth) or (depth > 0 and parts[depth - 1] == "torques")
+                            or _model_parameter(parts, depth, node)):
                         node[part] = value
                         continue
                 raise ModelError(
@@ -349,6 +352,9 @@ def set_path(data: dict[str, Any], key: str, value: Any) -> None:
             for k in matches:
                 if last:
                     if isinstance(node[k], dict):
+                        if k == "stiffness" and _number(value):  # a model replaced by a number: the harmonic model
+                            node[k] = float(value)
+                            continue
                         raise ModelError(f"--set {key}: {k!r} is a table; name one of its keys ({join_names(node[k])})")
                     node[k] = _coerce(value, node[k], key)
                 else:
@@ -360,8 +366,28 @@ _OPTIONAL = {"phase_deg", "pressure_angle_deg", "flank", "balance", "circumferen
              "young_modulus", "poisson_ratio", "density", *GEAR_DESIGN_FIELDS}
 
 
+_BACKLASH = {"backlash": "circumferential_backlash", "circumferential_backlash": "backlash"}
+
+
 def _optional_field(parts: list[str], depth: int) -> bool:
-    return parts[depth] in _OPTIONAL
+    """A key that may be added: one of the fixed optional keys, or any documented key of a part
+    (bodies.NAME.KEY, gears..., meshes..., supports..., errors...; operating.KEY, options.KEY)."""
+    if parts[depth] in _OPTIONAL:
+        return True
+    table = KEY_DOCS.get(parts[0])
+    named = parts[0] in ("bodies", "gears", "meshes", "supports", "errors")
+    return isinstance(table, dict) and parts[depth] in table and depth == (2 if named else 1)
+
+
+def _model_parameter(parts: list[str], depth: int, node: dict[str, Any]) -> bool:
+    """A parameter of a mesh's stiffness model (meshes.NAME.stiffness.first_harmonic_only)."""
+    if not (depth == 3 and parts[0] == "meshes" and parts[2] == "stiffness" and node.get("kind") in KINDS):
+        return False
+    return parts[3] in {f.name for f in dataclasses.fields(model_for(node["kind"], "stiffness"))}
+
+
+def _number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
 def _coerce(value: Any, old: Any, key: str) -> Any:

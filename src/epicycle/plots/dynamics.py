@@ -10,7 +10,7 @@ from matplotlib.cm import ScalarMappable
 from matplotlib.figure import Figure
 from matplotlib.ticker import FuncFormatter
 
-from .style import CLASS_CMAP, cell_bounds, class_band, class_legend, lsc_axis, lsc_colorbar, lsc_norm
+from .style import CLASS_CMAP, cell_bounds, class_band, class_legend, lsc_axis, lsc_colorbar, lsc_norm, quantity_label
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..analysis.bifurcation import BifurcationResult
@@ -78,7 +78,7 @@ def axis_label(ds, axis: str) -> str:
     """A sweep axis with its unit: the CF ``units`` of its coordinate ("1" reads [-]; the floating
     coefficients are non-dimensional)."""
     unit = str(ds[axis].attrs.get("units", "1" if axis.startswith("floating") else ""))
-    return f"{axis} [{'-' if unit in ('1', '') else unit}]"
+    return quantity_label(axis, unit)
 
 
 def plot_sweep_maps(ds, axis: str) -> Figure:

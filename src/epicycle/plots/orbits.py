@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from .dynamics import plot_bifurcation, speed_axis_top
-from .style import lsc_axis
+from .style import lsc_axis, quantity_label
 
 if TYPE_CHECKING:  # pragma: no cover
     from ..analysis.bifurcation import BifurcationResult
@@ -130,7 +130,7 @@ def plot_branch(branch: GearBranch, mesh: str | None = None) -> Figure:
     a.legend(handles=_legend_handles(branch), fontsize=7, loc="best")
     name = branch.meshes[branch.mesh_index(mesh)]
     b.set_ylabel(f"delta_{name} at t = kT [um]")
-    b.set_xlabel(f"{branch.parameter} [{branch.unit if branch.unit and branch.unit != '1' else '-'}]")
+    b.set_xlabel(quantity_label(branch.parameter, branch.unit or ""))
     b.grid(alpha=0.3)
     b.legend(fontsize=7)
     if branch.parameter == "speed_rpm":

@@ -34,6 +34,16 @@ FAMILY_COLOURS: dict[str, str] = {  # Lin & Parker's mode families (analysis.mod
 }
 
 
+READABLE = {"speed_rpm": "input speed", "damping_scale": "damping scale", "floating.all": "floating w of every member"}
+
+
+def quantity_label(name: str, unit: str) -> str:
+    """An axis label a person reads: "input speed [r/min]" for speed_rpm, "floating w of s [-]" for
+    floating.s, any other key as it is; unit "1" or "" reads [-]."""
+    text = READABLE.get(name) or (f"floating w of {name[9:]}" if name.startswith("floating.") else name)
+    return f"{text} [{'-' if unit in ('1', '') else unit}]"
+
+
 def plain_ticks(*axes) -> None:
     """No offset or scientific notation on linear axes: a flat curve at 1 reads 1.000, not 1e-12 + 1."""
     for ax in axes:

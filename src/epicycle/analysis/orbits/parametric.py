@@ -7,6 +7,9 @@ motion but do not change its stability). Its equations are homogeneous and perio
     M q'' + (C + G) q' + (K_s + K_spin + sum_j k_j(t) r_j r_j^T) q = 0,
     k_j(t) = k_m,j (1 + v cos(w_m t + gamma_j))                  (seed Eq. 3, harmonic model),
 
+a mesh with a stiffness model (iso6336, energy, table) entering with the model's mean k_m,j (its
+waveform's shape and the phase of its first harmonic are not kept: the chart's v is the axis),
+
 with one period, the mesh period T_m = 2 pi / w_m (every mesh of a planetary train, simple or
 compound, has the same tooth-passing frequency). Its monodromy matrix does not depend on the
 state, so one variational integration over T_m per grid point gives all its multipliers
@@ -268,15 +271,17 @@ class ParametricChart(Result):
 
 def linear_model(gs: GearSet, fluctuation: float | None = None, damping_scale: float = 1.0) -> GearSet:
     """The set with backlash 0 and no errors (module docstring); ``fluctuation``: v of every
-    mesh (harmonic stiffness only); damping_scale: every damping ratio times it."""
+    mesh, a stiffness model replaced by the harmonic model of its mean; damping_scale: every
+    damping ratio times it."""
     meshes = []
-    for m in gs.meshes:
-        changes: dict[str, Any] = {"backlash": 0.0, "te_amplitude": 0.0}
+    means = None
+    for j, m in enumerate(gs.meshes):
+        changes: dict[str, Any] = {"backlash": 0.0, "circumferential_backlash": None, "te_amplitude": 0.0}
         if fluctuation is not None:
             if not isinstance(m.stiffness, (int, float)):
-                raise OptionsError(
-                    f"meshes.{m.name}.stiffness: a stiffness model ({m.stiffness.kind}); the chart's fluctuation "
-                    "axis is the harmonic model's v (a number for stiffness)")
+                if means is None:
+                    means = assemble(gs).meshes.stiffness  # the mean of every mesh's model [N/m]
+                changes["stiffness"] = float(means[j])
             changes["fluctuation"] = float(fluctuation)
         meshes.append(dataclasses.replace(m, **changes))
     return scaled_damping(gs.replace(meshes=tuple(meshes), errors=()), damping_scale)
@@ -375,8 +380,8 @@ def parametric_chart(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, fluc
     Parameters
     ----------
     gs : GearSet
-        The set; its linear model (linear_model: backlash 0, no errors) is charted. Every mesh
-        must have the harmonic stiffness (a number with a fluctuation).
+        The set; its linear model (linear_model: backlash 0, no errors) is charted, every mesh
+        with the harmonic stiffness: its number, or the mean of its stiffness model.
     speeds_rpm : sequence of float
         Strictly increasing input speeds [r/min], > 0.
     fluctuations : sequence of float
