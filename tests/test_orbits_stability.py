@@ -9,7 +9,6 @@ import pytest
 from epicycle.analysis.orbits import (
     BoundaryOptions,
     ChartOptions,
-    OrbitError,
     ParametricChart,
     StabilityBoundary,
     boundary_point,
@@ -102,11 +101,9 @@ def test_first_tongue_sits_where_twice_its_natural_frequency_is_the_mesh_frequen
     assert not damped.kind.any() and damped.max_abs.max() < 1.0
 
 
-def test_chart_refuses_a_stiffness_model_and_bad_fluctuations() -> None:
+def test_chart_refuses_bad_fluctuations() -> None:
+    """(A stiffness model is charted at its mean since issue 22: tests/test_habits.py.)"""
     from epicycle.errors import OptionsError
 
     with pytest.raises(OptionsError, match="fluctuations"):
         parametric_chart(PAPER, [2000.0, 2100.0], [0.5, 1.2])
-    geo = preset("ravigneaux-geometry")
-    with pytest.raises((OptionsError, OrbitError), match="stiffness"):
-        parametric_chart(geo, [2000.0, 2100.0], [0.1])

@@ -298,12 +298,12 @@ def lanes_of(args: argparse.Namespace) -> int:
 SMOOTH_SAMPLES = 64
 
 
-def add_samples_argument(p: argparse.ArgumentParser) -> None:
+def add_samples_argument(p: argparse.ArgumentParser, steps: bool = True) -> None:
+    tail = f"; with --steps, its largest divisor up to {SMOOTH_SAMPLES}" if steps else ""
     p.add_argument("--samples", type=count, default=None, metavar="N",
                    help=f"saved states per mesh period, N >= 1; the RK4 steps per mesh period rise to a multiple of "
                         f"N (default {SMOOTH_SAMPLES}: a polygon through them stays within 0.12 %% of a "
-                        f"mesh-frequency and 1.1 %% of a third-harmonic oscillation; with --steps, its largest "
-                        f"divisor up to {SMOOTH_SAMPLES})")
+                        f"mesh-frequency and 1.1 %% of a third-harmonic oscillation{tail})")
 
 
 def samples_of(args: argparse.Namespace, steps: int | None = None) -> int:

@@ -72,7 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--settle", type=count, default=None, metavar="N",
                    help="excitation periods simulated before shooting, N >= 0 (default: ten slowest decay times, "
                         "at least 3)")
-    add_samples_argument(p)
+    add_samples_argument(p, steps=False)
     p.add_argument("--out", default=None, metavar="DIR", help="output folder for orbit.nc and orbit.png (default: none)")
     p.set_defaults(func=cmd_orbit)
 
