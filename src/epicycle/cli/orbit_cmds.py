@@ -33,8 +33,20 @@ from ..analysis.response import FIGURE_BYTES
 from ..errors import EpicycleError, OptionsError
 from ..limits import check_speed_rpm
 from ..plots.save import figure_bytes
-from ..simulation import Estimate
-from .common import add_model_arguments, build_model, command, count, detail, echo, parse_speeds, print_json, speeds_help
+from ..simulation import Estimate, SolverOptions
+from .common import (
+    add_model_arguments,
+    add_samples_argument,
+    build_model,
+    command,
+    count,
+    detail,
+    echo,
+    parse_speeds,
+    print_json,
+    samples_of,
+    speeds_help,
+)
 from .outputs import announce, flag_names, out_folder, progress_bar, write_outputs
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -60,6 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--settle", type=count, default=None, metavar="N",
                    help="excitation periods simulated before shooting, N >= 0 (default: ten slowest decay times, "
                         "at least 3)")
+    add_samples_argument(p, steps=False)
     p.add_argument("--out", default=None, metavar="DIR", help="output folder for orbit.nc and orbit.png (default: none)")
     p.set_defaults(func=cmd_orbit)
 
@@ -84,6 +97,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--periods", type=count, default=1, metavar="K",
                    help="period of the first orbit in excitation periods, 1 <= K <= 32 (default 1)")
     p.add_argument("--switch", action="store_true", help="also continue the period-2k branch of every period doubling")
+    p.add_argument("--max-points", type=count, default=BranchOptions().continuation.max_points, metavar="N",
+                   help="at most N orbits on the branch, N >= 2; it stops there, reported as stopped at 'points' "
+                        f"(default {BranchOptions().continuation.max_points})")
     p.add_argument("--mesh", default=None, metavar="MESH", help="mesh whose deflection is drawn (default: the first)")
     p.add_argument("--over", default=None, metavar="FILE.nc",
                    help="draw the branch over this brute-force result: epicycle bifurcation's bifurcation.nc "
@@ -167,7 +183,8 @@ def cmd_orbit(args: argparse.Namespace) -> int:
         gs = gs.with_speed(check_speed_rpm(args.speed, "--speed", positive=True))
     if args.settle is not None and args.settle < 0:
         raise OptionsError(f"--settle {args.settle}: a whole number >= 0")
-    options = OrbitOptions(periods=_periods(args.periods), settle_periods=args.settle)
+    options = OrbitOptions(periods=_periods(args.periods), settle_periods=args.settle,
+                           solver=SolverOptions(samples_per_mesh_period=samples_of(args)))
     out = _checked(estimate_orbit(gs, options), 1, args.out,
                    f"the period-{options.periods} orbit at {gs.operating.speed_rpm:g} r/min",
                    f"use a higher --speed ({SPEED_ADVICE}), a shorter --settle or fewer --periods", "orbit")
@@ -192,7 +209,8 @@ def cmd_orbit(args: argparse.Namespace) -> int:
         echo(f"  LSC {kind:5s} max {st['max']:.4f}  mean {st['mean']:.4f}  apart {100 * st['contact_loss_fraction']:.1f}%")
     n = gs.operating.speed_rpm
     amp = np.ptp(orbit.response.dataset.mesh_deflection.values, axis=0)
-    echo(f"  mesh deflection range along the orbit: {1e6 * amp.min():.3g}-{1e6 * amp.max():.3g} um at {n:g} r/min")
+    echo(f"  peak-to-peak mesh deflection along the orbit: {1e6 * amp.min():.3g} to {1e6 * amp.max():.3g} um "
+         f"(smallest and largest of the {amp.size} meshes) at {n:g} r/min")
     if written:
         echo("wrote " + ", ".join(written))
     return 0
@@ -261,7 +279,10 @@ def cmd_continue(args: argparse.Namespace) -> int:
     _check_parameter(gs, args.parameter, (args.start, args.end))
     diagram, response = _over(args, gs) if args.over is not None else (None, None)
     solver = response_solver(response) if response is not None else BranchOptions().solver
-    options = BranchOptions(periods=_periods(args.periods), switch=args.switch, solver=solver)
+    if args.max_points < 2:
+        raise OptionsError(f"--max-points {args.max_points}: a whole number >= 2")
+    options = BranchOptions(periods=_periods(args.periods), switch=args.switch, solver=solver,
+                            continuation=dataclasses.replace(BranchOptions().continuation, max_points=args.max_points))
     speed = args.parameter in ("speed", "speed_rpm")
     out = _checked(estimate_branch(gs, args.parameter, args.start, args.end, options), 2, args.out,
                    f"the branch in {args.parameter} from {args.start:g} to {args.end:g}",

@@ -23,7 +23,9 @@ Checks (docs/design.md):
   10 modules (a typical b / m), so the band is that of b from 1 to 100 modules;
 * backlash: a play 2 b (or j_wt, or a thickness allowance) larger than the module;
 * a stiffness derived from the geometry with ``transition = 0``: its instant steps make the peaks
-  of a simulation depend on the time step (stiffness/geometric.py).
+  of a simulation depend on the time step (stiffness/geometric.py);
+* design data: a module outside 0.05 to 100 mm or a face width outside 0.5 to 200 modules
+  (design_rules.unit_slip, naming the likely unit).
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from ..limits import PLAUSIBLE_FACTOR
 from ..stiffness.geometric import DEFAULT_TRANSITION
 from ..stiffness.iso6336 import iso6336_wave
 from .design import DEFAULT_RIM
+from .design_rules import unit_slip
 from .gearset import GearSet
 from .parts import Gear
 
@@ -80,6 +83,20 @@ def _gear_mass(g: Gear) -> float:
 
 def _reference_radius(g: Gear) -> float:
     return g.module * g.teeth / 2.0 if g.has_geometry else g.base_radius / math.cos(math.radians(g.pressure_angle_deg))
+
+
+def _gears(gs: GearSet) -> list[Plausibility]:
+    out = []
+    for g in gs.gears:
+        if not g.has_geometry:
+            continue
+        width = TYPICAL_FACE_WIDTH * g.module if g.face_width is None else float(g.face_width)
+        slip = unit_slip(g.module, width, flags=(f"gears.{g.name}.module", f"gears.{g.name}.face_width"))
+        if slip:
+            key = slip.partition(" = ")[0]
+            value, expected = (g.module, 0.01) if key.endswith("module") else (width, TYPICAL_FACE_WIDTH * g.module)
+            out.append(Plausibility(key, value, expected, slip))
+    return out
 
 
 def _bodies(gs: GearSet) -> list[Plausibility]:
@@ -171,7 +188,7 @@ def check_plausibility(gs: GearSet, strict: bool = False) -> tuple[Plausibility,
     tuple of Plausibility
         Empty when nothing is implausible.
     """
-    found = tuple(_bodies(gs) + _meshes(gs))
+    found = tuple(_gears(gs) + _bodies(gs) + _meshes(gs))
     if strict and found:
         raise ModelError(f"{found[0].message} (strict: {len(found)} implausible value{'s' if len(found) > 1 else ''})")
     return found
