@@ -10,6 +10,7 @@ layer, never a higher one nor another package of its own layer. The one exceptio
 from __future__ import annotations
 
 import ast
+import re
 from pathlib import Path
 
 import pytest
@@ -30,7 +31,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("kernel",),
     ("simulation",),
     ("analysis",),
-    ("testing", "testing_orbits"),
+    ("testing", "testing_orbits", "testing_kernel"),
     ("plots",),
     ("reproduce",),
     ("cli",),
@@ -197,3 +198,52 @@ def test_the_cli_calls_only_the_public_api():
 def test_matplotlib_backend_is_chosen_only_by_the_cli():
     users = [p.relative_to(SRC) for p in SRC.rglob("*.py") if "matplotlib.use(" in p.read_text(encoding="utf-8")]
     assert users == [Path("cli/__init__.py")]
+
+
+# The mesh force law (the dead zone of seed Eq. 1 on both flanks and the contact-gated damping) as it
+# was written by hand in six places before issue 21: a branchy dead zone (d > b / d < -b), a
+# branch-free one (max(d - b, 0.0)), a clipped one (clip(d, -b, b), min(max(d, -b), b)), and the gate
+# (gate == 0 or ..., damping kept where g / contact != 0).
+FORCE_LAW = [
+    r"\b(d|delta|x)\w*\s*[<>]=?\s*-?\s*(bl|b|backlash)\b",
+    r"max\(\s*\w+\s*-\s*\w+\s*,\s*0\.0\s*\)",
+    r"clip\(\s*\w+\s*,\s*-",
+    r"min\(\s*max\(\s*\w+\s*,\s*-\s*\w+\s*\)",
+    r"gate\s*==\s*0\s+or\b",
+    r"np\.where\(\s*(g|contact|touching)\s*!=\s*0",
+]
+DESCRIPTION = "kernel/equations.py"
+
+
+def _code(path: Path) -> str:
+    """The source without comments and docstrings (the law may be described in prose anywhere)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.FunctionDef, ast.ClassDef, ast.AsyncFunctionDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                body[0].value = ast.Constant("")
+    return ast.unparse(tree)
+
+
+def test_the_force_law_is_written_once():
+    """The dead zone and the contact gate exist in the description module only: every compiled
+    variant and the NumPy forces of the results are generated from it (the scan matches the
+    description itself, so it sees the law where it is)."""
+    found = {str(p.relative_to(SRC)): [pat for pat in FORCE_LAW if re.search(pat, _code(p))]
+             for p in sorted(SRC.rglob("*.py"))}
+    assert found[DESCRIPTION], "the scan should find the law in the description"
+    # testing_kernel.py is the hand-written oracle the generated variants are tested against
+    offenders = {p: pats for p, pats in found.items() if pats and p not in (DESCRIPTION, "testing_kernel.py")}
+    assert not offenders, offenders
+
+
+def test_hand_written_kernels_are_only_the_test_oracle():
+    """Nothing in the package imports the hand-written kernels (testing_kernel.py) but the testing
+    modules, and the kernel package compiles nothing of its own: its numba code is generated."""
+    users = sorted(m for m, imports in GRAPH.items() for t, _ in imports if t == "epicycle.testing_kernel")
+    assert all(_top(m).startswith("testing") for m in users), users
+    jitted = [f"{p.name}:{node.name}" for p in sorted((SRC / "kernel").glob("*.py"))
+              for node in ast.walk(ast.parse(p.read_text(encoding="utf-8"))) if isinstance(node, ast.FunctionDef)
+              for d in node.decorator_list if "jit" in ast.unparse(d)]
+    assert not jitted, jitted

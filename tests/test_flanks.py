@@ -2,8 +2,8 @@
 (delta < -b), seed Eq. 1, and an operating point whose teeth hit the back flank.
 
 1. The gap function at delta = 0, +-b/2, +-b, +-2b, +-3b, on the compiled right-hand side
-   (kernel.rhs on one constructed mesh) and on the NumPy side (the force k g(delta) and the
-   contact flag that simulate's dataset reports, through the one NumPy dead zone, assembly.contact).
+   (kernel.rhs, generated, on one constructed mesh) and on the NumPy side (the force k g(delta) and the
+   contact flag that simulate's dataset reports, through the mesh law on arrays, kernel.equations).
 2. A simple planetary set at low load (20 N m) with a 2 um backlash and a 30 um transmission
    error on the sun meshes, staggered by 120 deg from planet to planet: a period-1 motion in
    which every mesh is on its back flank a quarter to a third of the time. Over 3 mesh periods
@@ -24,9 +24,10 @@ import lagrange  # tests/lagrange.py
 from epicycle import SolverOptions, simulate
 from epicycle.analysis.reference import reference_run
 from epicycle.analysis.static import static_equilibrium
-from epicycle.assembly import Model, assemble, contact_state, dead_zone
+from epicycle.assembly import Model, assemble
 from epicycle.assembly.excitation import error_terms
 from epicycle.kernel import rhs
+from epicycle.kernel.equations import contact_state, dead_zone
 from epicycle.model import GearSet
 from epicycle.presets import preset
 from epicycle.simulation import plan, run, tables
@@ -69,7 +70,7 @@ def test_kernel_dead_zone_on_both_flanks(ratio: float, expect: float) -> None:
 
 def _numpy_mesh_force(model: Model, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The elastic mesh force k g(delta) [N] at mean stiffness and the contact flag for the
-    deflections delta (samples, meshes) [m], from the one NumPy dead zone (assembly/contact.py),
+    deflections delta (samples, meshes) [m], from the mesh law on arrays (kernel/equations.py),
     which simulate's dataset, the reference integrator and the benchmark all use."""
     g = dead_zone(delta, model.meshes.backlash)
     return model.meshes.stiffness * g, contact_state(g)

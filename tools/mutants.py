@@ -27,8 +27,12 @@ Usage (``make mutants`` runs the first, niced):
     python tools/mutants.py --no-audit --every 3 --offset 1 --skip kernel/   # a third of the operator mutants
 
 A mutant of a compiled (numba) file runs with an empty numba cache, since numba keys the cache of
-a function on its own file only (rk4 inlines rhs: a stale rk4 would hide an rhs mutant); every
-other mutant reuses the cache of the unmutated kernel (the original files keep their time stamps).
+a function on its own file only; every other mutant reuses the cache of the unmutated kernel (the
+original files keep their time stamps). The kernels are generated from kernel/equations.py (the
+force law, its slopes and the RK4 tableau): a mutant of it is new generated text, so new files
+under the cache directory of generated code (EPICYCLE_KERNEL_DIR, set to the work folder here),
+compiled afresh, and every variant (one trajectory, lanes, variational, histories, the NumPy law of
+the results) carries it.
 """
 
 from __future__ import annotations
@@ -50,11 +54,9 @@ PACKAGE = "src/epicycle"  # paths below are relative to it
 
 # -- what to mutate: repoint these when modules move (the layout of docs/architecture.md) -------------------
 TARGETS: dict[str, list[str]] = {  # in the order they run: the kernel and the audit families' modules first
-    "kernel/rhs.py": ["rhs"],
-    "kernel/integrate.py": ["rk4"],
+    "kernel/equations.py": ["mesh_law", "mesh_slopes", "dead_zone", "contact_state"],  # every variant is generated
     "assembly/rotating.py": ["spin_matrices"],
     "assembly/excitation.py": ["excitation_period", "error_terms", "stiffness_terms"],
-    "assembly/contact.py": ["dead_zone", "contact_state"],
     "stiffness/harmonic.py": ["Harmonic.waveform"],
     "simulation/driver.py": ["tables", "run", "drop_free_position"],
     "analysis/response.py": ["Response.strobe_every", "Response.strobe", "_dataset"],
@@ -72,13 +74,14 @@ AUDIT: list[tuple[str, str, list[tuple[str, str]]]] = [
     ("Coriolis sign", "assembly/rotating.py",
      [("G[ix, iy] -= 2.0 * b.mass", "G[ix, iy] += 2.0 * b.mass"),
       ("G[iy, ix] += 2.0 * b.mass", "G[iy, ix] -= 2.0 * b.mass")]),
-    ("back flank of the dead zone ignored", "kernel/rhs.py", [("g = d + bl", "g = 0.0")]),
-    ("back flank of the dead zone shifted", "kernel/rhs.py", [("g = d + bl", "g = d - bl")]),
-    ("RK4 weights (1, 1, 1, 1) / 4", "kernel/integrate.py",
-     [("y[j] += sixth * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])",
-       "y[j] += 0.25 * h * (k1[j] + k2[j] + k3[j] + k4[j])")]),
-    ("RK4 last stage at the half step", "kernel/integrate.py",
-     [("rhs(tmp, s2, k4,", "rhs(tmp, s1, k4,")]),
+    ("back flank of the dead zone ignored", "kernel/equations.py",
+     [("g = max(d - b, 0.0) + min(d + b, 0.0)", "g = max(d - b, 0.0)")]),
+    ("back flank of the dead zone shifted", "kernel/equations.py",
+     [("g = max(d - b, 0.0) + min(d + b, 0.0)", "g = max(d - b, 0.0) + min(d + b, 0.0) - 2.0 * b * (d < -b)")]),
+    ("RK4 weights (1, 1, 1, 1) / 4", "kernel/equations.py",
+     [('combine="k1 + 2.0 * (k2 + k3) + k4"', 'combine="k1 + k2 + k3 + k4"'),
+      ('("sixth", "h / 6.0")', '("sixth", "h / 4.0")')]),
+    ("RK4 last stage at the half step", "kernel/equations.py", [("nodes=(0, 1, 1, 2)", "nodes=(0, 1, 1, 1)")]),
     ("strobe shifted by one sample", "analysis/response.py",
      [("self.dataset.isel(time=slice(0, None, self.strobe_every(sampling)))",
        "self.dataset.isel(time=slice(1, None, self.strobe_every(sampling)))")]),
@@ -102,9 +105,6 @@ AUDIT: list[tuple[str, str, list[tuple[str, str]]]] = [
 # diverging run or the wording of a message (tested outside the physics subset: test_validation.py,
 # test_reliability.py). The score leaves them out.
 _RESHAPE = "reshape(-2, ...) is reshape(-1, ...) in numpy (any negative size is inferred)"
-_DEAD_ZONE_EDGE = "at |delta| = b both branches give g = 0"
-_SLOTS = ("slot arithmetic of RK4: s0 is always even and s1 odd, so s0 + 1 < n_slots always holds (the wrap branch "
-          "of s1 is dead) and s1 + 2 < n_slots iff s1 + 1 < n_slots; a slot of -1 reads the last row (wraparound)")
 _DETECTION = ("divergence detection only (when the state is checked, the failing step reported): no result of a run "
               "that converges")
 _REFUSAL = "refusal of invalid input only (test_validation.py): no result of a valid model"
@@ -112,7 +112,7 @@ _MESSAGE = ("wording of the divergence message only (test_reliability.py; out_of
             "hints)")
 _NOT_RESULTS: list[tuple[str, list[str]]] = [
     (_RESHAPE, ["kernel/pack.py:kernel_arrays:+21:78-79:1->2",
-                "analysis/response.py:_dataset:+19:65-66:1->2", "analysis/response.py:_dataset:+20:61-62:1->2"]),
+                "analysis/response.py:_dataset:+21:65-66:1->2", "analysis/response.py:_dataset:+22:61-62:1->2"]),
     ("the loaded flanks settle in two passes: a fifth is never reached", ["assembly/build.py:assemble:+27:19-20:4->5"]),
     ("the flank search reads only the signs of the static mesh loads, which follow the torque path: support and "
      "spin stiffness change how the load is shared, not its sign (every preset: same flanks)",
@@ -121,13 +121,6 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
     ("transmission-error harmonics are whole multiples of the mesh frequency: they never change the period",
      ["assembly/excitation.py:excitation_period:+16:102-107:Gt->GtE", "assembly/excitation.py:excitation_period:+16:102-107:Gt->Lt",
       "assembly/excitation.py:excitation_period:+16:106-107:0->1"]),
-    (_DEAD_ZONE_EDGE, ["kernel/rhs.py:rhs:+61:11-17:Gt->GtE", "kernel/rhs.py:rhs:+63:13-20:Lt->LtE"]),
-    ("sign of b[p, 1] q1, the x-y stiffness coupling of the supports and the spin, which is zero (isotropic bearings, "
-     "centripetal stiffness diagonal in x, y)", ["kernel/rhs.py:rhs:+34:18-45:Add->Sub"]),
-    (_SLOTS, ["kernel/integrate.py:rk4:+40:23-39:Lt->LtE", "kernel/integrate.py:rk4:+40:45-61:Sub->Add",
-              "kernel/integrate.py:rk4:+40:23-29:Add->Sub", "kernel/integrate.py:rk4:+40:45-51:Add->Sub",
-              "kernel/integrate.py:rk4:+40:28-29:1->2", "kernel/integrate.py:rk4:+40:50-51:1->2",
-              "kernel/integrate.py:rk4:+41:28-29:1->2"]),
     ("gate = 2 acts as gate = 1 (the kernel tests gate == 0)", ["kernel/pack.py:kernel_arrays:+26:13-14:1->2"]),
     ("placeholder denominator of samples that np.where discards (no net load)",
      ["analysis/load_sharing.py:load_sharing:+20:76-85:Gt->GtE",
@@ -141,13 +134,7 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
      ["simulation/driver.py:run:+23:16-32:Add->Sub"]),
     ("the kernel reports a failure at step >= 1, never 0",
      ["simulation/driver.py:run:+26:11-20:GtE->Gt", "simulation/driver.py:run:+26:19-20:0->1"]),
-    (_DETECTION, ["kernel/integrate.py:rk4:+59:11-30:Eq->NotEq", "kernel/integrate.py:rk4:+59:34-50:Eq->NotEq",
-                  "kernel/integrate.py:rk4:+59:11-16:Add->Sub", "kernel/integrate.py:rk4:+59:34-39:Add->Sub",
-                  "kernel/integrate.py:rk4:+59:15-16:1->2", "kernel/integrate.py:rk4:+59:38-39:1->2",
-                  "kernel/integrate.py:rk4:+60:12-37:Add=->Sub=", "kernel/integrate.py:rk4:+63:24-42:LtE->Lt",
-                  "kernel/integrate.py:rk4:+64:27-32:Add->Sub", "kernel/integrate.py:rk4:+64:31-32:1->2",
-                  "kernel/integrate.py:rk4:+65:15-17:drop unary minus", "kernel/integrate.py:rk4:+65:12-13:1->2",
-                  "kernel/integrate.py:rk4:+65:16-17:1->2", "simulation/driver.py:run:+23:83-85:64->65"]),
+    (_DETECTION, ["simulation/driver.py:run:+23:83-85:64->65"]),
     ("a valid set always has a support (the held member's torsional one: model validation refuses a set without): "
      "the branch without supports is never taken", ["assembly/build.py:_support_rows:+9:25-26:0->1",
                                                    "assembly/build.py:_support_rows:+9:42-43:0->1",
@@ -328,6 +315,7 @@ def run_tests(work: Path, files: list[str], timeout: float | None, stop: bool = 
               cache: str = ".numba") -> tuple[str, float, str]:
     """('passed' | 'failed' | 'timeout', seconds, the failing tests or the last line of pytest's output)."""
     env = dict(os.environ, PYTHONPATH=str(work / "src"), NUMBA_CACHE_DIR=str(work / cache),
+               EPICYCLE_KERNEL_DIR=str(work / ".kernels"),
                OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1", PYTHONDONTWRITEBYTECODE="1")
     # pytest's cache (in the work folder) keeps the symbolic derivation of tests/lagrange.py between runs:
     # it is derived from the geometry alone, so no mutant of the package changes it
@@ -402,7 +390,7 @@ def main(argv: list[str] | None = None) -> int:
             original, stat = path.read_bytes(), path.stat()
             # numba's cache of a function is keyed on its own file only: a compiled caller (rk4) that
             # inlines a mutated callee (rhs) would be loaded unchanged, so a kernel mutant compiles afresh
-            compiled = b"numba" in original
+            compiled = b"numba" in original or m.file == "kernel/equations.py"
             cache = ".numba-mutant" if compiled else ".numba"
             if compiled:
                 shutil.rmtree(work / cache, ignore_errors=True)

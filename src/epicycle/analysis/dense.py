@@ -23,8 +23,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..assembly import dead_zone, error_terms, stiffness_terms
+from ..assembly import error_terms, stiffness_terms
 from ..errors import OptionsError
+from ..kernel.equations import mesh_forces
 
 if TYPE_CHECKING:  # pragma: no cover
     from .response import Response
@@ -45,13 +46,10 @@ def accelerations(resp: Response, index: np.ndarray) -> np.ndarray:
     k = stiffness_terms(model, t)
     delta = q @ mf.rows.T + e
     rate = v @ mf.rows.T + ed
-    g = dead_zone(delta, mf.backlash)
-    damp = mf.damping * rate
-    if model.gearset.options.mesh_damping == "contact":
-        damp = np.where(g != 0.0, damp, 0.0)
+    f = mesh_forces(delta, rate, k, mf.damping, mf.backlash, model.gearset.options.mesh_damping == "contact")["f"]
     ks = model.K_support + model.K_spin
     cs = model.C_support + model.G
-    force = model.force[None, :] - q @ ks.T - v @ cs.T - (k * g + damp) @ mf.rows
+    force = model.force[None, :] - q @ ks.T - v @ cs.T - f @ mf.rows
     return force / model.mass[None, :]
 
 

@@ -1,6 +1,6 @@
 """A reference integrator: adaptive DOP853 (scipy) with every contact change located as an event.
 
-The right-hand side is the kernel's (kernel/rhs.py) written with NumPy and the analytic excitation
+The right-hand side is the kernel's (kernel/equations.py, its law on arrays) written with NumPy and the analytic excitation
 (excitation.py). The gap function g of seed Eq. 1 has kinks at delta_j = +-b_j; integrating
 across them costs an adaptive method its order, so each run stops at every crossing (located by
 scipy's event root finder) and restarts there, so that every segment is smooth. Slow (Python
@@ -14,8 +14,9 @@ from collections.abc import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..assembly import Model, dead_zone
+from ..assembly import Model
 from ..assembly.excitation import error_terms, stiffness_terms
+from ..kernel.equations import mesh_forces
 
 
 class _System:
@@ -42,11 +43,8 @@ class _System:
         k = stiffness_terms(self.model, np.array([t]))[0]
         d = self.R @ q + e[0]
         dd = self.R @ v + ed[0]
-        g = dead_zone(d, self.b)
-        damp = self.c * dd
-        if self.gate:
-            damp = np.where(g != 0.0, damp, 0.0)
-        acc = self.minv * (self.model.force + self.L @ y - self.R.T @ (k * g + damp))
+        f = mesh_forces(d, dd, k, self.c, self.b, self.gate)["f"]
+        acc = self.minv * (self.model.force + self.L @ y - self.R.T @ f)
         return np.concatenate([v, acc])
 
 

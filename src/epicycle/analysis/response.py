@@ -25,8 +25,9 @@ import numpy as np
 import xarray as xr
 
 from .._version import __version__
-from ..assembly import DOFS, Model, assemble, contact_state, dead_zone
+from ..assembly import DOFS, Model, assemble
 from ..errors import OptionsError, SimulationError
+from ..kernel.equations import mesh_forces
 from ..model import GearSet, dumps, loads
 from ..simulation import Estimate, Plan, SolverOptions, elastic_state, plan, run, run_estimate, tables
 from ..simulation.batch import run_lanes
@@ -491,12 +492,8 @@ def _dataset(model: Model, pl: Plan, saves: np.ndarray, tabs: tuple[np.ndarray, 
         k, e, ed = tabs[0][slots], tabs[1][slots], tabs[2][slots]
         delta = q @ mf.rows.T + e
         rate = v @ mf.rows.T + ed
-        g = dead_zone(delta, mf.backlash)
-        contact = contact_state(g)
-        damping = mf.damping * rate
-        if gate:
-            damping = np.where(contact != 0, damping, 0.0)
-        force = k * g
+        law = mesh_forces(delta, rate, k, mf.damping, mf.backlash, gate)
+        contact, damping, force = law["contact"].astype(np.int8), law["damping_force"], law["force"]
     gs = model.gearset
     ds = xr.Dataset(
         {

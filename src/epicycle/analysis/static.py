@@ -34,9 +34,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import xarray as xr
 
-from ..assembly import DOFS, Model, assemble, contact_state, dead_zone, error_terms
+from ..assembly import DOFS, Model, assemble, error_terms
 from ..assembly.statics import static_displacement
 from ..errors import SimulationError
+from ..kernel.equations import contact_state, dead_zone
 from ..linalg import modes, rigid_mask
 from ..model import GearSet
 from .conventions import describe, dof_units

@@ -2,16 +2,16 @@
 
 build.py (``assemble``), model.py (``Model``, ``MeshRows``), meshes.py (lines of action, rows,
 phases), rotating.py (centripetal and gyroscopic matrices), statics.py (static solution, balanced
-torques), excitation.py (k(t), e(t) and the excitation period), contact.py (the dead zone).
+torques), excitation.py (k(t), e(t) and the excitation period). The mesh force law (the dead zone) is
+kernel/equations.py's.
 """
 
 from .build import assemble
-from .contact import contact_state, dead_zone
 from .excitation import ExcitationPeriod, error_terms, excitation_period, stiffness_terms
 from .model import DOFS, MeshRows, Model
 from .statics import solve_elastic
 
 __all__ = [
-    "DOFS", "ExcitationPeriod", "MeshRows", "Model", "assemble", "contact_state", "dead_zone", "error_terms",
+    "DOFS", "ExcitationPeriod", "MeshRows", "Model", "assemble", "error_terms",
     "excitation_period", "solve_elastic", "stiffness_terms",
 ]

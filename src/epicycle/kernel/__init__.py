@@ -1,6 +1,5 @@
-"""The compiled hot path: right-hand side and fixed-step integrator (numba, cache=True)."""
+"""The compiled hot path, generated from one description of the equations of motion (equations.py)."""
 
-from .integrate import rk4
-from .rhs import rhs
+from .integrate import rhs, rk4
 
 __all__ = ["rhs", "rk4"]

@@ -1,4 +1,4 @@
-"""Packing an assembled model into the arrays the compiled kernel takes (kernel/rhs.py).
+"""Packing an assembled model into the arrays the compiled kernel takes (kernel/equations.py).
 
 The order of ``KernelArrays.args()`` is the order of the kernel's model arguments after ``out``;
 keep the two together when either changes.
@@ -17,7 +17,7 @@ if TYPE_CHECKING:  # pragma: no cover
 
 @dataclass(frozen=True)
 class KernelArrays:
-    """The constant arrays of the compiled right-hand side (kernel/rhs.py), all contiguous.
+    """The constant arrays of the compiled right-hand side (kernel/equations.py), all contiguous.
 
     blk_ptr, blk_col, blk_val: L = -[K_support + K_spin, C_support + G] as 3 x 6 blocks
     between bodies (block CSR); mesh_body (M, 2), mesh_row (M, 6): each mesh row's two bodies
@@ -36,7 +36,7 @@ class KernelArrays:
     gate: int
 
     def args(self) -> tuple:
-        """The kernel's model arguments, in the order of kernel.rhs after ``out``."""
+        """The kernel's model arguments, in the order of the generated rhs after ``out``."""
         return (self.minv, self.f0, self.blk_ptr, self.blk_col, self.blk_val, self.mesh_body,
                 self.mesh_row, self.damp, self.backlash, self.gate)
 
