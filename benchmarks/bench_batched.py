@@ -53,12 +53,12 @@ from epicycle.assembly import assemble  # noqa: E402
 from epicycle.kernel import rk4  # noqa: E402
 from epicycle.simulation.batch import batch_memory  # noqa: E402
 from epicycle.kernel.batch_pack import batch_arrays  # noqa: E402
-from epicycle.kernel.batched import rhs_batch, rk4_batch  # noqa: E402
+from epicycle.kernel.batched import rk4_batch  # noqa: E402
+from epicycle.kernel.compiled import kernels  # noqa: E402
 from epicycle.kernel.generated import WIDTH, GeneratedKernel, Pattern, from_chunks, load, to_chunks  # noqa: E402
 from epicycle.kernel.noalias import NoAliasCompiler  # noqa: E402
 from epicycle.kernel.pack import kernel_arrays  # noqa: E402
-from epicycle.kernel.rhs import FASTMATH  # noqa: E402
-from epicycle.kernel.rhs import rhs as scalar_rhs  # noqa: E402
+from epicycle.kernel.equations import FASTMATH  # noqa: E402
 from epicycle.presets import preset  # noqa: E402
 
 TARGET = 5e6  # lane-steps per second on one core
@@ -215,10 +215,10 @@ def asm_report(s: Setup, lanes: int) -> list[str]:
     ba = batch_arrays([s.model] * lanes)
     k, e, ed = (np.ascontiguousarray(np.repeat(t[:, :, None], lanes, axis=2)) for t in s.tabs)
     rows = []
-    fn = nb.njit(fastmath=FASTMATH)(scalar_rhs.py_func)
+    fn = nb.njit(fastmath=FASTMATH)(kernels().rhs.py_func)
     fn(s.y0, 0, np.empty_like(s.y0), *s.ka.args(), *s.tabs)
-    rows.append(("scalar rhs (kernel/rhs.py)", count_fp(fn.inspect_asm(fn.signatures[0]))))
-    fn = nb.njit(fastmath=FASTMATH, pipeline_class=NoAliasCompiler)(rhs_batch.py_func)
+    rows.append(("scalar rhs (generated, kernel/codegen.py)", count_fp(fn.inspect_asm(fn.signatures[0]))))
+    fn = nb.njit(fastmath=FASTMATH, pipeline_class=NoAliasCompiler)(kernels().rhs_batch.py_func)
     y = lane_states(s, lanes)
     fn(y, 0, np.empty_like(y), *ba.args(), k, e, ed, np.empty(lanes))
     rows.append(("generic rhs_batch", count_fp(fn.inspect_asm(fn.signatures[0]))))

@@ -58,10 +58,12 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from epicycle.simulation import SolverOptions, plan, run, tables  # noqa
 from epicycle.simulation.driver import divergence_limits as _limits  # noqa: E402
 from epicycle.analysis.static import static_equilibrium  # noqa: E402
-from epicycle.assembly import Model, assemble, dead_zone  # noqa: E402
+from epicycle.assembly import Model, assemble  # noqa: E402
+from epicycle.kernel.compiled import kernels  # noqa: E402
+from epicycle.kernel.equations import dead_zone  # noqa: E402
 from epicycle.kernel.pack import kernel_arrays  # noqa: E402
 from epicycle.assembly.excitation import error_terms, stiffness_terms  # noqa: E402
-from epicycle.kernel import rhs as kernel_rhs  # noqa: E402
+kernel_rhs = kernels().rhs  # the generated rhs (a numba function: _rhs_loop calls it compiled)
 from epicycle.kernel import rk4  # noqa: E402
 from epicycle.presets import preset  # noqa: E402
 
