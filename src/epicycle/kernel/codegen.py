@@ -327,7 +327,7 @@ def _rk4_variational() -> list[str]:
     args = ", ".join(["y", "v", "slot0", "n_steps", "h", "limit", *model_args(), *table_args()])
     tab = RK4
     ks = [f"k{i + 1}" for i in range(tab.stages)]
-    kv = [f"kv{i + 1}" for i in range(tab.stages)]
+    weights = tab.weights
     slopes = [a for k in KINDS for a in _slope_args(k)]
     per = [a for k in KINDS for a in (*_slope_args(k), k.args["body"], k.args["row"], renamed(k, "rowm"))]
     out = ["", "", "@nb.njit(cache=True, fastmath=FASTMATH)", f"def rk4_variational({args}):",
@@ -343,7 +343,7 @@ def _rk4_variational() -> list[str]:
                 f"            {rowm}[j, e] = {row}[j, e] * minv[3 * {body}[j, (e % {w_}) // 3] + e % 3]"]
         out += [f"    {s} = np.empty(({body}.shape[0], {P * P}))" for s in _slope_args(kind)]
     out += [f"    {k} = np.empty(dim)" for k in ks] + ["    tmp = np.empty(dim)"]
-    out += [f"    {k} = np.empty((dim, m))" for k in kv] + ["    vt = np.empty((dim, m))"]
+    out += [f"    {a} = np.empty((dim, m))" for a in ("kv", "acc", "vt")]
     out += coefficient_lines(tab, "    ")
     out += ["    s0 = slot0 % n_slots", "    next_check = 64", "    for i in range(n_steps):"]
     slots, slot = slot_lines(tab, " " * 8)
@@ -353,15 +353,23 @@ def _rk4_variational() -> list[str]:
         cols = "v" if i == 0 else "vt"
         return [f"        {_call('rhs', state, s, ks[i])}",
                 f"        coefficients({state}, {s}, {', '.join(slopes + model_args() + table_args())})",
-                f"        jac_apply({cols}, {kv[i]}, ptr, col, val, {', '.join(per)})"]
+                f"        jac_apply({cols}, kv, ptr, col, val, {', '.join(per)})"]
+
+    def times(w: float, x: str) -> str:
+        return x if w == 1.0 else f"{w!r} * {x}"
+
+    def step(i: int, c: str) -> list[str]:
+        # the columns' slopes are summed as they come (acc), with the tableau's weights: one (dim, m) array
+        # for all stages instead of one per stage
+        acc = f"acc[j, c] = {times(weights[0], 'kv[j, c]')}" if i == 0 else f"acc[j, c] += {times(weights[i], 'kv[j, c]')}"
+        return ["        for j in range(dim):", f"            tmp[j] = y[j] + {c} * {ks[i]}[j]",
+                "            for c in range(m):", f"                {acc}", f"                vt[j, c] = v[j, c] + {c} * kv[j, c]"]
 
     out += stage_loop(
-        tab, evaluate,
-        lambda i, c: ["        for j in range(dim):", f"            tmp[j] = y[j] + {c} * {ks[i]}[j]",
-                      "            for c in range(m):", f"                vt[j, c] = v[j, c] + {c} * {kv[i]}[j, c]"],
+        tab, evaluate, step,
         lambda sub: ["        for j in range(dim):", f"            y[j] += {tab.scale} * ({sub('k{}[j]')})",
                      "            for c in range(m):",
-                     f"                v[j, c] += {tab.scale} * ({sub('kv{}[j, c]')})"],
+                     f"                v[j, c] += {tab.scale} * (acc[j, c] + {times(weights[-1], 'kv[j, c]')})"],
         slot)
     out += [f"        s0 = s{max(tab.nodes)}",
             "        if i + 1 == next_check or i + 1 == n_steps:",

@@ -172,6 +172,13 @@ class Tableau:
     def stages(self) -> int:
         return len(self.nodes)
 
+    @property
+    def weights(self) -> tuple[float, ...]:
+        """The weight of each slope in ``combine`` (a linear form: evaluated at unit slopes)."""
+        names = [f"k{i + 1}" for i in range(self.stages)]
+        return tuple(float(eval(self.combine, {"__builtins__": {}}, {x: float(x == k) for x in names}))  # noqa: S307
+                     for k in names)
+
 
 RK4 = Tableau(
     nodes=(0, 1, 1, 2),
