@@ -1,0 +1,396 @@
+# A copy of src/epicycle/kernel/generated.py before issue 21 (the hand-written mesh law in its template), kept as
+# the "old" side of benchmarks/bench_equations.py. Not part of the package.
+"""Per-topology generated code for the batched RK4 kernel (the generic one, kernel/batched.py, is its reference).
+
+The right-hand side is the one of kernel/rhs.py for every lane,
+
+    M q'' = f0 + L [q; q'] - sum_j F_j r_j,   F_j = k_j g(delta_j; b_j) + c_j delta_j',
+
+written out as straight-line code for one sparsity pattern: each nonzero entry of L (the union
+over the lanes of the nonzero entries of the 3 x 6 blocks) and each mesh's six freedoms become
+fixed offsets in the source, so no index is loaded and no zero is multiplied. Every value still
+comes from arrays (a speed or a floating value changes the arrays, not the code), so a sweep
+compiles once per pattern. The source is written to a cache directory, named by a hash of its
+text, and compiled by numba with cache=True, so later processes load it from disk.
+
+Layout: lanes in chunks of ``WIDTH``; the arrays of one chunk are flat with the lane innermost,
+y[i * WIDTH + l], so every offset is a compile-time constant and LLVM vectorises the lane loop
+without run-time overlap checks (kernel/noalias.py supplies the no-overlap guarantee between
+arrays). numba turns off LLVM's straight-line (SLP) vectoriser, so the lane loop keeps a run-time
+trip count (``nl``): a constant one would be unrolled into scalar code. One loop touches at most
+``BUDGET`` memory locations: beyond LLVM's alias-set limit (250) the loop stays scalar. The
+parameters of a lane are packed in one array (rows: 1/m, f0, the entries of L, the mesh rows,
+c_j, b_j) and the k, e, e' tables of a slot in one row, to keep the calls' argument lists short.
+benchmarks/README.md ("Batched kernel") gives the measurements behind each choice.
+
+Lanes are integrated chunk by chunk (all steps of a chunk, then the next chunk) so the working
+set of a chunk stays in the first-level cache; the result is the same as lock-step.
+"""
+
+from __future__ import annotations
+
+import functools
+import getpass
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+
+import numpy as np
+
+from epicycle.kernel.batch_pack import BatchArrays
+
+WIDTH = 4  # lanes per chunk: one AVX2 vector of doubles (benchmarks/README.md: 4 beat 8 and 16)
+BUDGET = 200  # memory accesses per generated loop (LLVM's alias-set saturation threshold is 250)
+GENERATOR_VERSION = 2
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """What the generated code is specialised on.
+
+    n: freedoms; rows[i]: the terms of row i of L grouped by block, each term (entry, state index)
+    with entry the row of the packed entry values and state index into y (2n); meshes[j]: the six
+    freedoms of mesh j's row (its two bodies' x, y, theta); width: lanes per chunk.
+    """
+
+    n: int
+    rows: tuple[tuple[tuple[tuple[int, int], ...], ...], ...]
+    meshes: tuple[tuple[int, ...], ...]
+    width: int = WIDTH
+
+    @property
+    def n_entries(self) -> int:
+        return sum(len(t) for blocks in self.rows for t in blocks)
+
+    @property
+    def n_meshes(self) -> int:
+        return len(self.meshes)
+
+    # rows of the packed parameter array (units of width lanes)
+    @property
+    def offsets(self) -> dict[str, int]:
+        n, e, m = self.n, self.n_entries, self.n_meshes
+        return {"minv": 0, "f0": n, "val": 2 * n, "row": 2 * n + e, "damp": 2 * n + e + 6 * m,
+                "backlash": 2 * n + e + 7 * m, "end": 2 * n + e + 8 * m}
+
+
+def pattern_of(ba: BatchArrays, width: int = WIDTH) -> tuple[Pattern, list[tuple[int, int]]]:
+    """The pattern of a batch and, for each packed entry, its (block, position) in ba.blk_val."""
+    n = ba.n
+    nonzero = np.any(ba.blk_val != 0.0, axis=-1)  # (P, 18): nonzero in any lane
+    rows: list = []
+    sel: list = []
+    for i in range(ba.blk_ptr.size - 1):
+        for r in range(3):
+            blocks = []
+            for p in range(ba.blk_ptr[i], ba.blk_ptr[i + 1]):
+                c = 3 * int(ba.blk_col[p])
+                terms = []
+                for k in range(6):
+                    if nonzero[p, 6 * r + k]:
+                        terms.append((len(sel), c + k if k < 3 else n + c + k - 3))
+                        sel.append((p, 6 * r + k))
+                if terms:
+                    blocks.append(tuple(terms))
+            rows.append(tuple(blocks))
+    meshes = tuple(tuple(3 * int(b) + k for b in body for k in range(3)) for body in ba.mesh_body)
+    return Pattern(n=n, rows=tuple(rows), meshes=meshes, width=width), sel
+
+
+# ---------------------------------------------------------------------------------------------
+# Source generation
+# ---------------------------------------------------------------------------------------------
+_HEADER = '''"""Generated by epicycle.kernel.generated (version {version}) for one batch pattern; do not edit.
+
+{n} freedoms, {e} entries of L, {m} meshes, {w} lanes per chunk.
+"""
+
+import numba as nb
+import numpy as np
+
+from epicycle.kernel.noalias import NoAliasCompiler
+from epicycle.kernel.equations import FASTMATH
+
+W = {w}
+'''
+
+_DECOR = "@nb.njit(cache=True, fastmath=FASTMATH, pipeline_class=NoAliasCompiler)"
+
+
+def _split(items: list, cost: list[int], budget: int) -> list[list]:
+    groups: list[list] = []
+    cur: list = []
+    used = 0
+    for item, c in zip(items, cost, strict=True):
+        if cur and used + c > budget:
+            groups.append(cur)
+            cur, used = [], 0
+        cur.append(item)
+        used += c
+    if cur:
+        groups.append(cur)
+    return groups
+
+
+def _rhs_source(pat: Pattern, budget: int) -> list[str]:
+    n, w, off = pat.n, pat.width, pat.offsets
+    lin = _split(list(range(n)), [3 + 2 * sum(len(t) for t in pat.rows[i]) for i in range(n)], budget)
+    mesh = _split(list(range(pat.n_meshes)), [41] * pat.n_meshes, budget)
+    loops = [("lin", g) for g in lin] + [("mesh", g) for g in mesh]
+    last = {}
+    for k, (kind, items) in enumerate(loops):
+        for item in items:
+            for r in ([item] if kind == "lin" else pat.meshes[item]):
+                last[r] = k
+
+    def p(row: int) -> str:
+        return f"p[{row * w} + l]"
+
+    out = [_DECOR, "def rhs_gen(nl, y, t, out, p, gate):",
+           '    """dy/dt of one chunk into out; t: the k, e, e\' row of the slot; p: packed parameters."""']
+    for k, (kind, items) in enumerate(loops):
+        out.append("    for l in range(nl):")
+        if kind == "lin":
+            used = sorted({s for i in items for terms in pat.rows[i] for _, s in terms})
+        else:
+            touched = list(dict.fromkeys(r for j in items for r in pat.meshes[j]))
+            used = sorted(set(touched) | {n + r for r in touched})
+        out += [f"        y{s} = y[{s * w} + l]" for s in used]
+
+        def store(r: int, var: str, k: int = k) -> str:
+            scale = f" * {p(off['minv'] + r)}" if last[r] == k else ""
+            return f"        out[{(n + r) * w} + l] = {var}{scale}"
+
+        if kind == "lin":
+            for i in items:
+                expr = p(off["f0"] + i)
+                for terms in pat.rows[i]:
+                    expr += " + (" + " + ".join(f"{p(off['val'] + e)} * y{s}" for e, s in terms) + ")"
+                out += [f"        a{i} = {expr}", store(i, f"a{i}"), f"        out[{i * w} + l] = y[{(n + i) * w} + l]"]
+        else:
+            out += [f"        a{r} = out[{(n + r) * w} + l]" for r in touched]
+            for j in items:
+                idx = pat.meshes[j]
+                out += [f"        w{q} = {p(off['row'] + 6 * j + q)}" for q in range(6)]
+                out += [
+                    f"        d = t[{(pat.n_meshes + j) * w} + l] + ("
+                    + " + ".join(f"w{q} * y{idx[q]}" for q in range(6)) + ")",
+                    f"        dd = t[{(2 * pat.n_meshes + j) * w} + l] + ("
+                    + " + ".join(f"w{q} * y{n + idx[q]}" for q in range(6)) + ")",
+                    f"        bl = {p(off['backlash'] + j)}",
+                    # the dead zone without branches (max / min: one vector select each): delta - b, 0 or
+                    # delta + b exactly as kernel/rhs.py's three cases (x + 0.0 = x; only a zero's sign
+                    # may differ, which F = k g and the gate below do not see)
+                    "        g = max(d - bl, 0.0) + min(d + bl, 0.0)",
+                    f"        fk = t[{j * w} + l] * g",
+                    f"        fd = fk + {p(off['damp'] + j)} * dd",
+                    "        f = fd if (gate == 0 or g != 0.0) else fk",
+                ]
+                out += [f"        a{idx[q]} -= f * w{q}" for q in range(6)]
+            out += [store(r, f"a{r}") for r in touched]
+    return out
+
+
+def _stage_source(pat: Pattern, budget: int) -> list[str]:
+    m, w = 2 * pat.n, pat.width
+    out = ["", "", _DECOR, "def stage(nl, tmp, y, k, c):", '    """tmp = y + c k, c (W) per lane."""']
+    for rows in _split(list(range(m)), [3] * m, budget):
+        out += ["    for l in range(nl):", "        cl = c[l]"]
+        out += [f"        tmp[{i * w} + l] = y[{i * w} + l] + cl * k[{i * w} + l]" for i in rows]
+    out += ["", "", _DECOR, "def combine(nl, y, k1, k2, k3, k4, c):",
+            '    """y += c (k1 + 2 (k2 + k3) + k4), c (W) per lane."""']
+    for rows in _split(list(range(m)), [6] * m, budget):
+        out += ["    for l in range(nl):", "        cl = c[l]"]
+        out += [f"        y[{i * w} + l] += cl * (k1[{i * w} + l] + 2.0 * (k2[{i * w} + l] + k3[{i * w} + l])"
+                f" + k4[{i * w} + l])" for i in rows]
+    return out
+
+
+_RK4 = '''
+
+{decor}
+def rk4_chunk(nl, y, k1, k2, k3, k4, tmp, h, half, sixth, slot0, n_steps, save_every, saves, lane0, limit,
+              check_every, fail, fail_value, p, gate, tab):
+    """n_steps of one chunk y (2n W) from slot slot0; saves / checks of its first nl lanes."""
+    m = y.size // W
+    nw = h.shape[0]  # = W, but not a constant: a constant trip count would be unrolled into scalar code
+    n_slots = tab.shape[0]
+    s0 = slot0 % n_slots
+    next_save = 0
+    next_check = check_every
+    failed = 0
+    for i in range(n_steps):
+        if save_every > 0 and i == next_save:
+            row = i // save_every
+            for lane in range(nl):
+                for j in range(m):
+                    saves[lane0 + lane, row, j] = y[j * W + lane]
+            next_save += save_every
+        s1 = s0 + 1 if s0 + 1 < n_slots else s0 + 1 - n_slots
+        s2 = s1 + 1 if s1 + 1 < n_slots else s1 + 1 - n_slots
+        rhs_gen(nw, y, tab[s0], k1, p, gate)
+        stage(nw, tmp, y, k1, half)
+        rhs_gen(nw, tmp, tab[s1], k2, p, gate)
+        stage(nw, tmp, y, k2, half)
+        rhs_gen(nw, tmp, tab[s1], k3, p, gate)
+        stage(nw, tmp, y, k3, h)
+        rhs_gen(nw, tmp, tab[s2], k4, p, gate)
+        combine(nw, y, k1, k2, k3, k4, sixth)
+        s0 = s2
+        if i + 1 == next_check or i + 1 == n_steps:
+            next_check += check_every
+            for lane in range(nl):
+                if fail[lane0 + lane, 0] >= 0:
+                    continue
+                for j in range(m):
+                    if not (abs(y[j * W + lane]) <= limit[j]):  # also catches NaN
+                        fail[lane0 + lane, 0] = i + 1
+                        fail[lane0 + lane, 1] = j
+                        fail_value[lane0 + lane] = y[j * W + lane]
+                        failed += 1
+                        break
+    return failed
+
+
+@nb.njit(cache=True, fastmath=FASTMATH)
+def rk4_chunks(y, slot0, n_steps, h, save_every, saves, limit, check_every, fail, fail_value, p, gate, tab):
+    """Advance the chunks y (C, 2n W) by n_steps; lanes beyond fail.shape[0] (padding) are not saved
+    or checked. h (C, W) [s]; p (C, parameters W); tab (C, slots, 3 M W). Returns the failures."""
+    n_chunks, size = y.shape
+    lanes = fail.shape[0]
+    k1 = np.empty(size)
+    k2 = np.empty(size)
+    k3 = np.empty(size)
+    k4 = np.empty(size)
+    tmp = np.empty(size)
+    half = np.empty(W)
+    sixth = np.empty(W)
+    failed = 0
+    for c in range(n_chunks):
+        for lane in range(W):
+            half[lane] = 0.5 * h[c, lane]
+            sixth[lane] = h[c, lane] / 6.0
+        nl = min(W, lanes - c * W)
+        failed += rk4_chunk(nl, y[c], k1, k2, k3, k4, tmp, h[c], half, sixth, slot0, n_steps, save_every, saves,
+                            c * W, limit, check_every, fail, fail_value, p[c], gate, tab[c])
+    return failed
+'''
+
+
+@functools.lru_cache(maxsize=32)
+def source(pat: Pattern, budget: int = BUDGET) -> str:
+    """The text of the generated module for a pattern (kept: every batch of a job asks for it)."""
+    head = _HEADER.format(version=GENERATOR_VERSION, n=pat.n, e=pat.n_entries, m=pat.n_meshes, w=pat.width)
+    body = _rhs_source(pat, budget) + _stage_source(pat, budget)
+    return head + "\n\n" + "\n".join(body) + "\n" + _RK4.format(decor=_DECOR)
+
+
+# ---------------------------------------------------------------------------------------------
+# The on-disk cache of generated modules
+# ---------------------------------------------------------------------------------------------
+def cache_dir() -> Path:
+    """Where generated modules are kept: $EPICYCLE_KERNEL_DIR, else $XDG_CACHE_HOME/epicycle/kernels
+    (~/.cache/epicycle/kernels), else a per-user directory under the system's temporary directory."""
+    env = os.environ.get("EPICYCLE_KERNEL_DIR")
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "epicycle" / "kernels"
+    scratch = Path(tempfile.gettempdir()) / f"epicycle-kernels-{getpass.getuser()}"
+    for d in ([Path(env)] if env else []) + [base, scratch]:
+        try:
+            d.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            continue
+        if os.access(d, os.W_OK):
+            return d
+    raise OSError("no writable directory for the generated kernels; set EPICYCLE_KERNEL_DIR")
+
+
+_LOADED: dict[str, ModuleType] = {}
+
+
+def load(pat: Pattern) -> ModuleType:
+    """The compiled module for a pattern: written once (atomically) under cache_dir(), imported once
+    per process; numba compiles it on first call and caches the machine code next to it."""
+    text = source(pat)
+    digest = hashlib.sha256(text.encode()).hexdigest()[:20]
+    if digest in _LOADED:
+        return _LOADED[digest]
+    path = cache_dir() / f"batch_rk4_{digest}.py"
+    if not path.exists() or path.read_text(encoding="utf-8") != text:
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)  # same name, same text: a concurrent writer changes nothing
+    name = f"epicycle_generated_batch_{digest}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    _LOADED[digest] = module
+    return module
+
+
+# ---------------------------------------------------------------------------------------------
+# Packing into the chunked layout
+# ---------------------------------------------------------------------------------------------
+def n_chunks(lanes: int, width: int = WIDTH) -> int:
+    return -(-lanes // width)
+
+
+def to_chunks(a: np.ndarray, width: int = WIDTH) -> np.ndarray:
+    """(..., L) -> (C, prod(...) * width), a new array: chunk c holds lanes c W .. c W + W - 1, the
+    lane innermost; the last chunk is padded with copies of the last lane (valid values, never
+    reported)."""
+    a = np.asarray(a, dtype=np.float64)
+    lanes = a.shape[-1]
+    c = n_chunks(lanes, width)
+    if c * width != lanes:
+        a = np.concatenate([a, np.repeat(a[..., -1:], c * width - lanes, axis=-1)], axis=-1)
+    b = np.moveaxis(a.reshape(a.shape[:-1] + (c, width)), -2, 0)
+    return np.array(b.reshape(c, -1), order="C", copy=True)  # never a view: the kernel writes in place
+
+
+def from_chunks(y: np.ndarray, rows: int, lanes: int) -> np.ndarray:
+    """Inverse of to_chunks for a (rows, L) array (a new array)."""
+    c, _ = y.shape
+    width = y.shape[1] // rows
+    return np.array(np.moveaxis(y.reshape(c, rows, width), 0, 1).reshape(rows, c * width)[:, :lanes], order="C",
+                    copy=True)
+
+
+class GeneratedKernel:
+    """The generated kernel of one batch pattern and the packing of a batch's arrays for it."""
+
+    def __init__(self, ba: BatchArrays, width: int = WIDTH):
+        self.pattern, self._sel = pattern_of(ba, width)
+        self.width = width
+        self.module = load(self.pattern)
+
+    def params(self, ba: BatchArrays) -> np.ndarray:
+        """Pack 1/m, f0, the entries of L, the mesh rows, c, b of every lane: (C, parameters W)."""
+        entries = np.array([ba.blk_val[p, e] for p, e in self._sel]).reshape(-1, ba.lanes)
+        stacked = np.concatenate([ba.minv, ba.f0, entries, ba.mesh_row.reshape(-1, ba.lanes), ba.damp, ba.backlash])
+        assert stacked.shape[0] == self.pattern.offsets["end"]
+        return to_chunks(stacked, self.width)
+
+    def tables(self, k: np.ndarray, e: np.ndarray, ed: np.ndarray) -> np.ndarray:
+        """k, e, e' (slots, M, L) -> (C, slots, 3 M W): per chunk and slot, k, then e, then e'."""
+        slots, m, lanes = k.shape
+        c, w = n_chunks(lanes, self.width), self.width
+        out = np.empty((c, slots, 3 * m * w))
+        for part, tab in enumerate((k, e, ed)):
+            chunked = to_chunks(tab.reshape(slots * m, lanes), w).reshape(c, slots, m * w)
+            out[:, :, part * m * w : (part + 1) * m * w] = chunked
+        return out
+
+    def rk4(self, y: np.ndarray, slot0: int, n_steps: int, h: np.ndarray, save_every: int, saves: np.ndarray,
+            limit: np.ndarray, check_every: int, fail: np.ndarray, fail_value: np.ndarray, params: np.ndarray,
+            gate: int, tab: np.ndarray) -> int:
+        """The generated rk4_chunks: y (C, 2n W) in place, h (C, W) [s]; the other arguments as
+        kernel.batched.rk4_batch's, params from params(), tab from tables()."""
+        return int(self.module.rk4_chunks(y, slot0, n_steps, h, save_every, saves, limit, check_every, fail,
+                                          fail_value, params, gate, tab))
