@@ -65,6 +65,9 @@ TARGETS: dict[str, list[str]] = {  # in the order they run: the kernel and the a
     "assembly/statics.py": ["balanced_torques", "solve_elastic", "static_displacement"],
     "kernel/pack.py": ["kernel_arrays"],
     "analysis/static.py": ["static_equilibrium"],
+    "analysis/tolerance.py": ["Tolerance.deviation", "Tolerance.amplitude", "draw", "centre_offsets", "StaticSolver.of",
+                              "StaticSolver.linear_forces", "StaticSolver.contact", "k_gamma_of", "static_rows",
+                              "quantile_ci", "statistics"],
 }
 
 # (family, file, [(old text, new text), ...]): each old text must occur exactly once in the file

@@ -232,24 +232,53 @@ def static_contact(system: GearSet | Model, with_errors: bool = False, time: flo
         With the contact state of every mesh.
     """
     model = system if isinstance(system, Model) else assemble(system)
-    mf = model.meshes
-    ks = model.K_support + model.K_spin
     e = error_terms(model, np.array([time]), with_errors)[0][0]
     q = static_displacement(model, with_errors, time)[0] if start is None else np.array(start, dtype=float)
+    return contact_solution(model, e, model.meshes.backlash, q)
+
+
+def contact_solution(model: Model, e: np.ndarray, backlash: np.ndarray, start: np.ndarray) -> StaticResult:
+    """The Newton iteration of ``static_contact`` (module docstring) with given mesh errors and
+    dead zones: the errors need not come from the model's own (a sample of manufacturing errors,
+    analysis.tolerance).
+
+    Raises SimulationError if the iteration does not settle.
+
+    Parameters
+    ----------
+    model : Model
+        The assembled model (stiffness, rows, supports, applied forces).
+    e : numpy.ndarray
+        (M,) error term e_j of every mesh [m] (added to r_j . q).
+    backlash : numpy.ndarray
+        (M,) half-width b_j of every mesh's dead zone [m], >= 0.
+    start : numpy.ndarray
+        (n,) a first guess [m, rad] (e.g. the linear solution with these errors).
+
+    Returns
+    -------
+    StaticResult
+        With the contact state of every mesh (its mesh_deflections are r . q + e).
+    """
+    mf = model.meshes
+    ks = model.K_support + model.K_spin
+    e = np.asarray(e, dtype=float)
+    backlash = np.asarray(backlash, dtype=float)
+    q = np.array(start, dtype=float)
 
     def parts(x: np.ndarray) -> tuple[float, float]:
         """Pi(x) and the size of its terms (the round-off scale of a difference of two Pi)."""
-        g = dead_zone(mf.rows @ x + e, mf.backlash)
+        g = dead_zone(mf.rows @ x + e, backlash)
         terms = (0.5 * x @ ks @ x, 0.5 * np.sum(mf.stiffness * g * g), -model.force @ x)
         return float(sum(terms)), float(sum(abs(t) for t in terms))
 
     def finish(x: np.ndarray, it: int) -> StaticResult:
         delta = mf.rows @ x + e
-        g = dead_zone(delta, mf.backlash)
+        g = dead_zone(delta, backlash)
         return StaticResult(model, x, delta, mf.stiffness * g, contact_state(g), it)
 
     for it in range(1, MAX_CONTACT_ITERATIONS + 1):
-        g = dead_zone(mf.rows @ q + e, mf.backlash)
+        g = dead_zone(mf.rows @ q + e, backlash)
         state = contact_state(g)
         load = mf.rows.T @ (mf.stiffness * g)
         grad = ks @ q + load - model.force
@@ -264,7 +293,7 @@ def static_contact(system: GearSet | Model, with_errors: bool = False, time: flo
         while parts(q + alpha * dq)[0] > pi0 + 1e-4 * alpha * slope + 1e-13 * size and alpha > 1e-12:
             alpha *= 0.5
         q = q + alpha * dq
-        if alpha == 1.0 and np.array_equal(contact_state(dead_zone(mf.rows @ q + e, mf.backlash)), state):
+        if alpha == 1.0 and np.array_equal(contact_state(dead_zone(mf.rows @ q + e, backlash)), state):
             return finish(q, it)  # a whole step within one set of states: the exact solution
     raise SimulationError(f"static solution with contact: the contact states did not settle in "
                           f"{MAX_CONTACT_ITERATIONS} Newton steps; check the torques and the supports")
