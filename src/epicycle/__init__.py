@@ -7,7 +7,9 @@ The public API, re-exported by name (docs/architecture.md draws the layers behin
   GearSet.from_design) and the plausibility checks (check_plausibility, Plausibility);
 * the assembled model: assemble, Model;
 * analyses, each with its options and its result: static_equilibrium and static_contact
-  (StaticResult), load_sharing_vs_torque (TorqueSharingResult, k_gamma), modal (ModalResult),
+  (StaticResult), load_sharing_vs_torque (TorqueSharingResult, k_gamma), tolerance_study (Tolerance,
+  Tolerances, ToleranceResult: K_gamma from manufacturing tolerances, Monte Carlo; dynamic_tolerance_study at a
+  speed, on lanes), modal (ModalResult),
   campbell (CampbellResult, with the planet-phasing test excitation_ratio / parker_rule),
   frequency_response (FrequencyResponseOptions, FrequencyResponseResult, ContinuedBranch from
   continued_branch along a continued orbit branch, response_solver; the
@@ -20,7 +22,7 @@ The public API, re-exported by name (docs/architecture.md draws the layers behin
   (BranchOptions, GearBranch), stability_boundary (BoundaryOptions, StabilityBoundary),
   parametric_chart (ChartOptions, ParametricChart), with ShootingOptions and ContinuationOptions;
 * what a run will take, before it runs: estimate_simulation, estimate_bifurcation, estimate_sweep,
-  estimate_frequency_response, estimate_orbit, estimate_branch, estimate_boundary, estimate_chart
+  estimate_frequency_response, estimate_tolerance, estimate_orbit, estimate_branch, estimate_boundary, estimate_chart
   (Estimate);
 * the errors every refusal raises (EpicycleError and its subclasses; Interrupted for Ctrl-C).
 """
@@ -96,6 +98,13 @@ from .analysis.sweep import SweepSpec as SweepSpec
 from .analysis.sweep import estimate_sweep as estimate_sweep
 from .analysis.sweep import parse_axis as parse_axis
 from .analysis.sweep import sweep as sweep
+from .analysis.tolerance import DISTRIBUTIONS as DISTRIBUTIONS
+from .analysis.tolerance import Tolerance as Tolerance
+from .analysis.tolerance import ToleranceResult as ToleranceResult
+from .analysis.tolerance import Tolerances as Tolerances
+from .analysis.tolerance import tolerance_study as tolerance_study
+from .analysis.tolerance_dynamic import dynamic_tolerance_study as dynamic_tolerance_study
+from .analysis.tolerance_dynamic import estimate_tolerance as estimate_tolerance
 from .assembly import Model as Model
 from .assembly import assemble as assemble
 from .errors import AssemblyError as AssemblyError
@@ -139,7 +148,7 @@ from .stiffness.iso6336 import Iso6336 as Iso6336
 from .stiffness.table import Table as Table
 
 __all__ = [
-    "PIN_DIRECTIONS", "PRESETS", "AssemblyError", "Axis", "BifurcationResult", "Body", "BoundaryOptions",
+    "DISTRIBUTIONS", "PIN_DIRECTIONS", "PRESETS", "AssemblyError", "Axis", "BifurcationResult", "Body", "BoundaryOptions",
     "BranchOptions", "CampbellResult", "CentreOffset", "ChartOptions", "Classification", "ContinuationOptions",
     "ContinuedBranch", "Energy", "EpicycleError", "Estimate", "FrequencyResponseOptions", "FrequencyResponseResult",
     "Gear", "GearBranch", "GearOrbit", "GearSet", "GeometryError", "Harmonic", "Interrupted", "Iso6336",
@@ -148,14 +157,15 @@ __all__ = [
     "OutputError", "ParametricChart", "Plausibility", "PoincareSection", "PointOptions", "PointSummary",
     "RavigneauxDesign", "Report", "ReproConfig", "Response", "RunInfo", "ShootingOptions", "SimpleDesign",
     "SimulationError", "SolverOptions", "StabilityBoundary", "StaticResult", "StiffnessModel", "StroboscopicMap",
-    "Support", "SweepResult", "SweepSpec", "Table", "TorqueSharingResult", "__version__", "assemble", "bifurcation",
+    "Support", "SweepResult", "SweepSpec", "Table", "Tolerance", "ToleranceResult", "Tolerances",
+    "TorqueSharingResult", "__version__", "assemble", "bifurcation",
     "bifurcations", "campbell", "check_plausibility", "continue_branch", "continued_branch", "describe",
-    "dte_spectrum", "dumps", "estimate_bifurcation", "estimate_boundary", "estimate_branch", "estimate_chart",
-    "estimate_frequency_response", "estimate_orbit", "estimate_simulation", "estimate_sweep", "excitation_ratio",
+    "dte_spectrum", "dumps", "dynamic_tolerance_study", "estimate_bifurcation", "estimate_boundary", "estimate_branch", "estimate_chart",
+    "estimate_frequency_response", "estimate_orbit", "estimate_simulation", "estimate_sweep", "estimate_tolerance", "excitation_ratio",
     "force_spectrum",
     "frequency_response", "hyperplane", "k_gamma", "line_frequencies", "load", "load_sharing",
     "load_sharing_vs_torque", "loads", "modal", "motion", "parametric_chart", "parker_rule", "parse_axis",
     "periodic_orbit", "preset", "reproduce_paper", "response_solver", "save", "simulate", "simulate_batch",
     "stability_boundary",
-    "static_contact", "static_equilibrium", "stroboscopic", "sweep",
+    "static_contact", "static_equilibrium", "stroboscopic", "sweep", "tolerance_study",
 ]

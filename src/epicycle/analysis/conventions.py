@@ -126,6 +126,23 @@ VARIABLES: dict[str, tuple[str | None, str]] = {
     "static_force_N": ("N", "static mesh force"),
     "dte_spectrum_m": ("m", "amplitude spectrum of the dynamic transmission error"),
     "force_spectrum_N": ("N", "amplitude spectrum of the mesh force"),
+    # tolerance study (analysis.tolerance)
+    "sample": ("1", "index of the Monte Carlo sample (its random stream: SeedSequence(seed, spawn_key=(sample,)))"),
+    "planet": (None, "planet (its pin)"),
+    "member": (None, "central member or planet with a runout"),
+    "quantile": ("1", "probability p of the percentile"),
+    "bound": (None, "bound of the confidence interval"),
+    "pin_tangential_error": ("m", "pin position error along the pin circle, counter-clockwise"),
+    "pin_radial_error": ("m", "pin position error outwards"),
+    "runout": ("m", "eccentricity of the gear centre (runout)"),
+    "runout_angle": ("rad", "angle of the eccentricity at t = 0 in the carrier frame"),
+    "backlash_change": ("m", "change of the dead zone's half-width b (tooth-thickness deviation)"),
+    "solution": ("1", "how the sample was solved"),
+    "k_gamma": ("1", "mesh load factor K_gamma: N max F / sum F over the meshes of the type"),
+    "k_gamma_mean": ("1", "mean of K_gamma over the samples"),
+    "k_gamma_max": ("1", "largest K_gamma of the samples"),
+    "k_gamma_quantile": ("1", "percentile of K_gamma over the samples (order statistic x_(ceil(p N)))"),
+    "k_gamma_quantile_ci": ("1", "95 % confidence interval of the percentile (exact percentile bootstrap)"),
     # periodic orbits (analysis.orbits)
     "orbit_state": ("m, rad, m s-1, rad s-1 (see state_units)", "state on the orbit at t = 0 (q, q')"),
     "multiplier_real": ("1", "Floquet multiplier, real part"),
@@ -174,6 +191,8 @@ FLAGS: dict[str, dict[str, Any]] = {
     "motion_class": {k: v for k, v in class_code_attrs().items() if k != "long_name"},
     "contact": CONTACT_FLAGS,
     "resonance_excitable": {"flag_values": np.array([0, 1], dtype=np.int8), "flag_meanings": "suppressed excitable"},
+    "solution": {"flag_values": np.array([0, 1, 2], dtype=np.int8),
+                 "flag_meanings": "linear_every_contact_closed contact_solver simulated"},
 }
 
 # Names of files written before these conventions -> today's names (upgrade).

@@ -93,7 +93,7 @@ QUANTILES = (0.50, 0.95, 0.99)
 CONFIDENCE = 0.95
 MAX_SAMPLES = 10_000_000
 CHUNK = 5000  # samples per task of a parallel run (and per pass of a serial one)
-LINEAR, CONTACT = 0, 1  # how a sample was solved (the variable "solution")
+LINEAR, CONTACT, SIMULATED = 0, 1, 2  # how a sample was solved (the variable "solution", conventions.FLAGS)
 
 
 @dataclass(frozen=True)

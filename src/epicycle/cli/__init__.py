@@ -30,7 +30,7 @@ from .._version import __version__
 from ..errors import EpicycleError, Interrupted, printable
 from .common import NORMAL, add_verbosity_arguments, detail, set_verbosity, silence_stdout
 
-COMMAND_MODULES = ("model_cmds", "design_cmds", "modal_cmds", "dynamics_cmds", "engineering_cmds", "orbit_cmds",
+COMMAND_MODULES = ("model_cmds", "design_cmds", "modal_cmds", "dynamics_cmds", "engineering_cmds", "tolerance_cmds", "orbit_cmds",
                    "reproduce_cmds")
 
 
