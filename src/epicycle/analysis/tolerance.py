@@ -442,16 +442,19 @@ def _concat(parts: Sequence[SampleRows]) -> SampleRows:
 
 
 def run_chunks(task: Callable[..., SampleRows], args: tuple, samples: int, workers: int, chunk: int = CHUNK,
-               progress: Callable[[int, int], None] | None = None) -> SampleRows:
-    """task(*args, indices) over 0..samples-1 in chunks, in ``workers`` processes (workers.WorkerPool)
-    or here; the rows in sample order (the same numbers either way)."""
-    chunks = [np.arange(a, min(a + chunk, samples)) for a in range(0, samples, chunk)]
+               progress: Callable[[int, int], None] | None = None, start: int = 0) -> SampleRows:
+    """task(*args, indices) over start .. start + samples - 1 in chunks (cut at multiples of ``chunk``),
+    in ``workers`` processes (workers.WorkerPool) or here; the rows in sample order (the same
+    numbers either way)."""
+    end = start + samples
+    cuts = [start, *range((start // chunk + 1) * chunk, end, chunk), end]
+    chunks = [np.arange(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
     parts: list[SampleRows] = []
     if workers <= 1 or len(chunks) < 2:
         for c in chunks:
             parts.append(task(*args, c))
             if progress is not None:
-                progress(int(c[-1]) + 1, samples)
+                progress(int(c[-1]) + 1 - start, samples)
         return _concat(parts)
     found: dict[int, SampleRows] = {}
     with WorkerPool(min(workers, len(chunks))) as pool:
@@ -588,7 +591,7 @@ class ToleranceResult(Result):
 
 
 def result_dataset(gs: GearSet, layout: Layout, rows: SampleRows, tolerances: Tolerances, seed: int,
-                   speed_rpm: float | None, title: str) -> xr.Dataset:
+                   speed_rpm: float | None, title: str, start: int = 0) -> xr.Dataset:
     """The dataset of ToleranceResult from the rows of every sample."""
     kinds = list(gs.mesh_kinds)
     n = planets_per_type(gs)
@@ -609,7 +612,7 @@ def result_dataset(gs: GearSet, layout: Layout, rows: SampleRows, tolerances: To
          "k_gamma_max": ("kind", [s["max"] for s in stats]),
          "k_gamma_quantile": (("kind", "quantile"), [[s[q] for q in qn] for s in stats]),
          "k_gamma_quantile_ci": (("kind", "quantile", "bound"), [[s[f"{q}_ci"] for q in qn] for s in stats])},
-        coords={"sample": np.arange(rows.k_gamma.shape[0]), "mesh": list(layout.meshes), "kind": kinds,
+        coords={"sample": start + np.arange(rows.k_gamma.shape[0]), "mesh": list(layout.meshes), "kind": kinds,
                 "planet": list(layout.planets), "member": list(layout.members), "quantile": list(QUANTILES),
                 "bound": ["lower", "upper"], "mesh_kind": ("mesh", [m.kind for m in gs.meshes])},
         attrs={"epicycle_version": __version__, "gear_set": gs.name, "model_toml": dumps(gs), "planets": n,
@@ -621,8 +624,10 @@ def result_dataset(gs: GearSet, layout: Layout, rows: SampleRows, tolerances: To
     return describe(ds, title)
 
 
-def check_study(samples: int, seed: int, workers: int) -> None:
-    """Refuse (OptionsError) a sample count, seed or worker count out of range."""
+def check_study(samples: int, seed: int, workers: int, start: int = 0) -> None:
+    """Refuse (OptionsError) a sample count, seed, worker count or first sample out of range."""
+    if isinstance(start, bool) or not isinstance(start, (int, np.integer)) or start < 0:
+        raise OptionsError(f"start = {start!r}: the index of the first sample, a whole number >= 0")
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or not 1 <= samples <= MAX_SAMPLES:
         raise OptionsError(f"--samples {samples!r}: a whole number from 1 to {MAX_SAMPLES}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
@@ -633,7 +638,7 @@ def check_study(samples: int, seed: int, workers: int) -> None:
 
 def tolerance_study(gs: GearSet, tolerances: Tolerances, samples: int = 2000, seed: int = 0,
                     torque: float | None = None, workers: int = 1,
-                    progress: Callable[[int, int], None] | None = None) -> ToleranceResult:
+                    progress: Callable[[int, int], None] | None = None, start: int = 0) -> ToleranceResult:
     """The static K_gamma distribution of a set built to ``tolerances`` (module docstring).
 
     Parameters
@@ -652,16 +657,20 @@ def tolerance_study(gs: GearSet, tolerances: Tolerances, samples: int = 2000, se
         Processes (workers.WorkerPool; the numbers do not depend on it).
     progress : callable, optional
         progress(done, total) in samples.
+    start : int
+        Index of the first sample >= 0: the study runs samples start .. start + samples - 1 (a part
+        of a larger study, or one sample again: each gives the same rows as the whole).
 
     Returns
     -------
     ToleranceResult
         Every sample's errors and results, and the K_gamma statistics per mesh type.
     """
-    check_study(samples, seed, workers)
+    check_study(samples, seed, workers, start)
     tolerances.check(gs)
     base = nominal_set(gs, torque)
     solver = StaticSolver.of(base)
-    rows = run_chunks(_static_task, (solver, tolerances, int(seed)), int(samples), int(workers), progress=progress)
+    rows = run_chunks(_static_task, (solver, tolerances, int(seed)), int(samples), int(workers), progress=progress,
+                      start=int(start))
     return ToleranceResult(result_dataset(base, Layout.of(base), rows, tolerances, int(seed), None,
-                                          f"static K_gamma of {gs.name} built to tolerances"))
+                                          f"static K_gamma of {gs.name} built to tolerances", int(start)))

@@ -69,9 +69,10 @@ def _dynamic_task(base: GearSet, tolerances: Tolerances, seed: int, solver: Solv
         force = np.zeros((indices.size, m))
         contact = np.zeros((indices.size, m), np.int8)
         kg = np.full((indices.size, len(base.mesh_kinds)), np.nan)
-        for a in range(0, indices.size, lanes):
-            part = range(a, min(a + lanes, indices.size))
-            sets = [sample_gearset(base, model, err, r) for r in part]
+        batch = indices // lanes  # the same batches however the samples are split into tasks
+        for b in np.unique(batch):
+            part = np.flatnonzero(batch == b)
+            sets = [sample_gearset(base, model, err, int(r)) for r in part]
             for r, resp in zip(part, batch_responses(sets, solver), strict=True):
                 ds = resp.dataset
                 force[r] = ds.mesh_force.values.mean(axis=0)
@@ -84,7 +85,7 @@ def _dynamic_task(base: GearSet, tolerances: Tolerances, seed: int, solver: Solv
 def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: float, samples: int = 2000,
                             seed: int = 0, torque: float | None = None, record: int | None = None,
                             lanes: int = DEFAULT_LANES, workers: int = 1, solver: SolverOptions | None = None,
-                            progress: Callable[[int, int], None] | None = None) -> ToleranceResult:
+                            progress: Callable[[int, int], None] | None = None, start: int = 0) -> ToleranceResult:
     """The dynamic K_gamma distribution of a set built to ``tolerances`` at a speed (module docstring).
 
     Parameters
@@ -111,13 +112,15 @@ def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: floa
         Integration settings (None: the defaults with ``record``).
     progress : callable, optional
         progress(done, total) in samples.
+    start : int
+        Index of the first sample >= 0 (samples start .. start + samples - 1).
 
     Returns
     -------
     ToleranceResult
         Every sample's errors and results (K_gamma: the largest LSC of its record).
     """
-    check_study(samples, seed, workers)
+    check_study(samples, seed, workers, start)
     check_speed_rpm(speed_rpm, "--speed", positive=True)
     check_lanes(lanes, "--lanes")
     tolerances.check(gs)
@@ -125,9 +128,9 @@ def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: floa
     opts = _solver(record, solver)
     chunk = max(lanes, CHUNK // 50 // lanes * lanes)  # whole batches per task
     rows = run_chunks(_dynamic_task, (base, tolerances, int(seed), opts, int(lanes)), int(samples), int(workers),
-                      chunk=chunk, progress=progress)
+                      chunk=chunk, progress=progress, start=int(start))
     return ToleranceResult(result_dataset(base, Layout.of(base), rows, tolerances, int(seed), float(speed_rpm),
-                                          f"dynamic K_gamma of {gs.name} built to tolerances at {speed_rpm:g} r/min"))
+                                          f"dynamic K_gamma of {gs.name} built to tolerances at {speed_rpm:g} r/min", int(start)))
 
 
 def estimate_tolerance(gs: GearSet, tolerances: Tolerances, samples: int = 2000, seed: int = 0,
