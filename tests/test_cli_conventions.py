@@ -16,7 +16,7 @@ from epicycle.cli import parser
 from epicycle.cli.common import count
 
 COMMANDS = {"presets", "show", "static", "simulate", "new", "modal", "campbell", "bifurcation", "sweep", "response",
-            "load-sharing", "orbit", "continue", "stability", "reproduce"}
+            "load-sharing", "tolerance", "orbit", "continue", "stability", "reproduce"}
 # a unit in brackets ([r/min], [mm], [-]) or a range (>=, <, 1..64)
 UNIT_OR_RANGE = re.compile(r"\[[^\]]+\]|>=|<=|<|>|\.\.")
 PROGRESS = re.compile(r"^epicycle: (bifurcation|sweep): (\d+)/(\d+) (points|chunks) \((\d+) %\), [\d.]+ s$")
@@ -184,6 +184,11 @@ def test_load_sharing_floating_has_one_spelling(cli, tmp_path):
      "--floating 'zz'", "supports."),
     (["load-sharing", "--preset", "simple-planetary", "--pin-error", "q9=1e-6", "--out", "{tmp}/l"],
      "--pin-error q9=1e-6", "not in this gear set"),
+    (["tolerance", "--pin-tolerance", "a1=-1e-6", "--out", "{tmp}/t"], "--pin-tolerance 'a1=-1e-6'", "tolerance = "),
+    (["tolerance", "--runout-tolerance", "zz=1e-6", "--out", "{tmp}/t"], "--runout-tolerance 'zz=1e-6'", "errors."),
+    (["tolerance", "--samples", "0", "--out", "{tmp}/t"], "--samples 0", "samples = "),
+    (["tolerance", "--record", "2", "--out", "{tmp}/t"], "--record", "record_periods"),
+    (["tolerance", "--distribution", "runout=gauss", "--out", "{tmp}/t"], "--distribution 'runout=gauss'", "KIND ="),
     (["show", "--floating", "all=2"], "--floating all=2", "supports."),
     (["orbit", "--speed", "0"], "--speed 0", "operating.speed_rpm"),
 ])

@@ -50,6 +50,9 @@ def _fast_results(tmp: Path) -> dict[str, Result]:
         "bifurcation": ep.bifurcation(SIMPLE, [2000.0, 2500.0], options=POINTS),
         "sweep": ep.sweep(SIMPLE, spec, tmp / "sweep", workers=1),
         "chart": ep.parametric_chart(SIMPLE, [2000.0, 2100.0], [0.1]),
+        "tolerance": ep.tolerance_study(SIMPLE, ep.Tolerances(pin_tangential={"p1": ep.Tolerance(60e-6)},
+                                                              runout={"s": ep.Tolerance(10e-6, "uniform")}),
+                                        samples=20),
     }
 
 
@@ -125,7 +128,7 @@ def _all(fast: dict[str, xr.Dataset], slow: dict[str, xr.Dataset] | None = None)
 
 def test_every_variable_of_every_fast_file_kind_is_described(fast_files):
     assert set(fast_files) >= {"response", "static", "modal", "campbell", "frequency_response", "load_sharing",
-                               "bifurcation", "sweep", "sweep chunk", "chart"}
+                               "bifurcation", "sweep", "sweep chunk", "chart", "tolerance"}
     found = {kind: problems(ds) for kind, ds in fast_files.items()}
     assert not any(found.values()), {k: v for k, v in found.items() if v}
 
@@ -165,7 +168,7 @@ def test_coded_variables_carry_matching_flags(fast_files):
             assert all(re.fullmatch(r"[A-Za-z0-9_.+\-@]+", m) for m in meanings), (kind, name, meanings)
             stored = var.values[var.values != var.attrs.get("_FillValue", MISSING_CODE)]
             assert np.isin(stored, values).all(), (kind, name, np.unique(stored))
-    assert seen >= {"motion_class", "contact", "resonance_excitable", "kind"}
+    assert seen >= {"motion_class", "contact", "resonance_excitable", "kind", "solution"}
     mc = fast_files["bifurcation"].motion_class
     assert str(mc.attrs["flag_meanings"]).split() == [c.replace("-", "_") for c in CLASSES]
     assert str(mc.attrs["flag_meanings"]).split()[4] == "undetermined"

@@ -8,11 +8,12 @@ import math
 
 import numpy as np
 
-from .. import DISTRIBUTIONS, Estimate, GearSet, Tolerance, Tolerances, estimate_tolerance, tolerance_study
-from .. import dynamic_tolerance_study as dynamic_study
+from ..analysis.tolerance import DISTRIBUTIONS, Tolerance, Tolerances, tolerance_study
+from ..analysis.tolerance_dynamic import dynamic_tolerance_study, estimate_tolerance
 from ..errors import OptionsError
-from ..model import parse_value
+from ..model import GearSet, parse_value
 from ..plots.save import figure_bytes
+from ..simulation import Estimate
 from .common import (
     add_lanes_argument,
     add_model_arguments,
@@ -167,8 +168,8 @@ def cmd_tolerance(args: argparse.Namespace) -> int:
             res = tolerance_study(gs, tol, args.samples, args.seed, torque=args.torque, workers=args.workers,
                                   progress=bar)
         else:
-            res = dynamic_study(gs, tol, args.speed, args.samples, args.seed, torque=args.torque, record=args.record,
-                                lanes=lanes, workers=args.workers, progress=bar)
+            res = dynamic_tolerance_study(gs, tol, args.speed, args.samples, args.seed, torque=args.torque,
+                                          record=args.record, lanes=lanes, workers=args.workers, progress=bar)
     written = write_outputs(out, {"tolerance.nc": res.netcdf_bytes,
                                   "k_gamma_histogram.png": lambda: figure_bytes(res.plot()),
                                   "k_gamma_cumulative.png": lambda: figure_bytes(res.plot_cumulative())})
