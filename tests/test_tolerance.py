@@ -300,3 +300,17 @@ def test_dynamic_study_at_low_speed_is_the_static_one():
     alone = ep.dynamic_tolerance_study(gs, tol, 50.0, samples=1, seed=1, lanes=4, start=5).dataset
     assert np.array_equal(alone.k_gamma.values[0], dyn.k_gamma.values[5])
     assert np.array_equal(alone.mesh_force.values[0], dyn.mesh_force.values[5])
+
+
+@pytest.mark.slow
+def test_a_dask_cluster_gives_the_serial_numbers():
+    """The chunks on a Dask cluster (a local one here, two worker processes): every variable equal
+    bit for bit to the serial run."""
+    from dask.distributed import LocalCluster
+
+    tol = every_kind(PAPER, 20e-6, 15e-6, 10e-6)
+    serial = ep.tolerance_study(PAPER, tol, samples=11000, seed=6).dataset
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        remote = ep.tolerance_study(PAPER, tol, samples=11000, seed=6, scheduler=cluster.scheduler_address).dataset
+    for name in serial.data_vars:
+        assert np.array_equal(serial[name].values, remote[name].values, equal_nan=True), name

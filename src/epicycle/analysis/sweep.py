@@ -507,7 +507,7 @@ def sweep(
                    "use fewer grid points, fewer --workers, fewer --lanes, a shorter --record or higher speeds")
     output_folder(out, "--out", need_bytes=estimate.output_bytes)
     manifest = _manifest(gs, spec, solver)
-    client = _connect(scheduler) if scheduler is not None else None
+    client = connect(scheduler) if scheduler is not None else None
     try:
         out.mkdir(parents=True, exist_ok=True)
         with folder_lock(out):
@@ -586,7 +586,7 @@ def _run_local(workers: int, todo: Sequence[tuple[int, ...]], args: tuple[str, s
             raise first
 
 
-def _connect(scheduler: str) -> Any:
+def connect(scheduler: str) -> Any:
     """A Dask client of ``scheduler``, refused (OptionsError) before anything is written when the
     address has an unknown scheme or nothing answers there within 10 s."""
     try:

@@ -442,14 +442,17 @@ def _concat(parts: Sequence[SampleRows]) -> SampleRows:
 
 
 def run_chunks(task: Callable[..., SampleRows], args: tuple, samples: int, workers: int, chunk: int = CHUNK,
-               progress: Callable[[int, int], None] | None = None, start: int = 0) -> SampleRows:
+               progress: Callable[[int, int], None] | None = None, start: int = 0,
+               scheduler: str | None = None) -> SampleRows:
     """task(*args, indices) over start .. start + samples - 1 in chunks (cut at multiples of ``chunk``),
-    in ``workers`` processes (workers.WorkerPool) or here; the rows in sample order (the same
-    numbers either way)."""
+    in ``workers`` processes (workers.WorkerPool), on the Dask cluster at ``scheduler``, or here;
+    the rows in sample order (the same numbers every way)."""
     end = start + samples
     cuts = [start, *range((start // chunk + 1) * chunk, end, chunk), end]
     chunks = [np.arange(a, b) for a, b in zip(cuts[:-1], cuts[1:], strict=True)]
     parts: list[SampleRows] = []
+    if scheduler is not None:
+        return _concat(_run_dask(scheduler, task, args, chunks, samples, start, progress))
     if workers <= 1 or len(chunks) < 2:
         for c in chunks:
             parts.append(task(*args, c))
@@ -469,6 +472,35 @@ def run_chunks(task: Callable[..., SampleRows], args: tuple, samples: int, worke
                 if progress is not None:
                     progress(sum(len(chunks[i]) for i in found), samples)
     return _concat([found[i] for i in range(len(chunks))])
+
+
+def _run_dask(scheduler: str, task: Callable[..., SampleRows], args: tuple, chunks: list[np.ndarray], samples: int,
+              start: int, progress: Callable[[int, int], None] | None) -> list[SampleRows]:
+    """The chunks on a Dask cluster (analysis.sweep's connection: refused at once when nothing
+    answers), in chunk order; a failed chunk cancels the others."""
+    from dask.distributed import wait
+
+    from .sweep import connect
+
+    client = connect(scheduler)
+    try:
+        shared = client.scatter(args, broadcast=True)  # the factorised problem is sent once, as it is
+        futs = [client.submit(task, *shared, c, pure=False) for c in chunks]
+        found: dict[int, SampleRows] = {}
+        pending = set(futs)
+        try:
+            while pending:
+                finished, pending = wait(pending, timeout=2.0, return_when="FIRST_COMPLETED")
+                for f in finished:
+                    found[futs.index(f)] = f.result()
+                    if progress is not None:
+                        progress(sum(len(chunks[i]) for i in found), samples)
+        except BaseException:
+            client.cancel(list(pending))
+            raise
+        return [found[i] for i in range(len(chunks))]
+    finally:
+        client.close()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -638,7 +670,8 @@ def check_study(samples: int, seed: int, workers: int, start: int = 0) -> None:
 
 def tolerance_study(gs: GearSet, tolerances: Tolerances, samples: int = 2000, seed: int = 0,
                     torque: float | None = None, workers: int = 1,
-                    progress: Callable[[int, int], None] | None = None, start: int = 0) -> ToleranceResult:
+                    progress: Callable[[int, int], None] | None = None, start: int = 0,
+                    scheduler: str | None = None) -> ToleranceResult:
     """The static K_gamma distribution of a set built to ``tolerances`` (module docstring).
 
     Parameters
@@ -660,6 +693,8 @@ def tolerance_study(gs: GearSet, tolerances: Tolerances, samples: int = 2000, se
     start : int
         Index of the first sample >= 0: the study runs samples start .. start + samples - 1 (a part
         of a larger study, or one sample again: each gives the same rows as the whole).
+    scheduler : str, optional
+        Address of a Dask scheduler (tcp://HOST:PORT) to run the chunks on instead of ``workers``.
 
     Returns
     -------
@@ -671,6 +706,6 @@ def tolerance_study(gs: GearSet, tolerances: Tolerances, samples: int = 2000, se
     base = nominal_set(gs, torque)
     solver = StaticSolver.of(base)
     rows = run_chunks(_static_task, (solver, tolerances, int(seed)), int(samples), int(workers), progress=progress,
-                      start=int(start))
+                      start=int(start), scheduler=scheduler)
     return ToleranceResult(result_dataset(base, Layout.of(base), rows, tolerances, int(seed), None,
                                           f"static K_gamma of {gs.name} built to tolerances", int(start)))

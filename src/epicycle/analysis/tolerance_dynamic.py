@@ -85,7 +85,8 @@ def _dynamic_task(base: GearSet, tolerances: Tolerances, seed: int, solver: Solv
 def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: float, samples: int = 2000,
                             seed: int = 0, torque: float | None = None, record: int | None = None,
                             lanes: int = DEFAULT_LANES, workers: int = 1, solver: SolverOptions | None = None,
-                            progress: Callable[[int, int], None] | None = None, start: int = 0) -> ToleranceResult:
+                            progress: Callable[[int, int], None] | None = None, start: int = 0,
+                            scheduler: str | None = None) -> ToleranceResult:
     """The dynamic K_gamma distribution of a set built to ``tolerances`` at a speed (module docstring).
 
     Parameters
@@ -114,6 +115,8 @@ def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: floa
         progress(done, total) in samples.
     start : int
         Index of the first sample >= 0 (samples start .. start + samples - 1).
+    scheduler : str, optional
+        Address of a Dask scheduler (tcp://HOST:PORT) to run the chunks on instead of ``workers``.
 
     Returns
     -------
@@ -128,7 +131,7 @@ def dynamic_tolerance_study(gs: GearSet, tolerances: Tolerances, speed_rpm: floa
     opts = _solver(record, solver)
     chunk = max(lanes, CHUNK // 50 // lanes * lanes)  # whole batches per task
     rows = run_chunks(_dynamic_task, (base, tolerances, int(seed), opts, int(lanes)), int(samples), int(workers),
-                      chunk=chunk, progress=progress, start=int(start))
+                      chunk=chunk, progress=progress, start=int(start), scheduler=scheduler)
     return ToleranceResult(result_dataset(base, Layout.of(base), rows, tolerances, int(seed), float(speed_rpm),
                                           f"dynamic K_gamma of {gs.name} built to tolerances at {speed_rpm:g} r/min", int(start)))
 

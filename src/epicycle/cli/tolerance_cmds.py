@@ -77,6 +77,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --speed: excitation periods recorded per sample, N >= 1 (default 4)")
     p.add_argument("--workers", type=count, default=1, metavar="N",
                    help="processes, N >= 1 (default 1; the numbers do not depend on it)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="a Dask scheduler address (tcp://host:8786) to run the chunks of samples on instead of "
+                        "--workers (the numbers do not depend on it)")
     add_lanes_argument(p)
     p.add_argument("--out", default="out/tolerance", metavar="DIR", help="output folder (default out/tolerance)")
     p.set_defaults(func=cmd_tolerance)
@@ -166,10 +169,11 @@ def cmd_tolerance(args: argparse.Namespace) -> int:
     with progress_bar("tolerance", unit="samples") as bar:
         if args.speed is None:
             res = tolerance_study(gs, tol, args.samples, args.seed, torque=args.torque, workers=args.workers,
-                                  progress=bar)
+                                  progress=bar, scheduler=args.scheduler)
         else:
             res = dynamic_tolerance_study(gs, tol, args.speed, args.samples, args.seed, torque=args.torque,
-                                          record=args.record, lanes=lanes, workers=args.workers, progress=bar)
+                                          record=args.record, lanes=lanes, workers=args.workers, progress=bar,
+                                          scheduler=args.scheduler)
     written = write_outputs(out, {"tolerance.nc": res.netcdf_bytes,
                                   "k_gamma_histogram.png": lambda: figure_bytes(res.plot()),
                                   "k_gamma_cumulative.png": lambda: figure_bytes(res.plot_cumulative())})
