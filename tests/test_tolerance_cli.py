@@ -10,6 +10,7 @@ import pytest
 
 import epicycle as ep
 from epicycle.analysis.tolerance import runout_members
+from epicycle.plots.save import figure_bytes
 
 
 def parse(r) -> dict:
@@ -66,3 +67,20 @@ def test_refusals_are_one_line_and_write_nothing(cli, tmp_path, argv, message):
     r = cli("tolerance", *argv, "--out", tmp_path / "t")
     assert r.rc == 2 and r.out == "" and r.err == f"epicycle: error: {message}" + r.err.split(message, 1)[1]
     assert r.err.count("\n") == 1 and not (tmp_path / "t").exists()
+
+
+def test_the_estimate_covers_what_is_written(tmp_path):
+    """estimate_tolerance's output size is at least the file and figures written, and grows with the
+    samples; a static study takes no RK4 steps, a dynamic one those of every sample's run."""
+    gs = ep.preset("simple-planetary")
+    tol = ep.Tolerances(pin_tangential={p: ep.Tolerance(20e-6) for p in gs.planets})
+    for n in (300, 30000):
+        est = ep.estimate_tolerance(gs, tol, n)
+        res = ep.tolerance_study(gs, tol, samples=n)
+        res.to_netcdf(tmp_path / "t.nc")
+        written = (tmp_path / "t.nc").stat().st_size + sum(len(f) for f in (
+            figure_bytes(res.plot()), figure_bytes(res.plot_cumulative())))
+        assert est.steps == 0 and written < est.output_bytes < 3 * written + 500_000, (n, written, est)
+    dyn = ep.estimate_tolerance(gs, tol, 10, speed_rpm=2000.0)
+    one = ep.estimate_simulation(gs.with_speed(2000.0), options=ep.SolverOptions(record_periods=1))
+    assert dyn.steps == 10 * one.steps
