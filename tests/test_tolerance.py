@@ -97,6 +97,7 @@ def test_runout_amplitudes_and_angles_follow_their_distributions(dist, mean):
     assert np.all(res.dataset.runout.sel(member=others).values == 0)
 
 
+@pytest.mark.physics
 def test_a_sample_rerun_alone_gives_its_row_exactly():
     """Sample k depends on (seed, k) alone: run on its own (start=k) it gives its row of the whole
     study bit for bit, a sample solved with contact included."""
@@ -209,6 +210,7 @@ def test_one_pin_error_against_its_closed_form():
     assert 0.05 < x.max() < 1.0
 
 
+@pytest.mark.physics
 def test_percentile_interval_is_the_exact_bootstrap():
     """quantile_ci's interval is the percentile bootstrap computed exactly: 40000 resamples of 300
     values give the same 2.5 % and 97.5 % points of the resampled P95 to one order statistic."""
@@ -223,6 +225,7 @@ def test_percentile_interval_is_the_exact_bootstrap():
     assert abs(rank[hi] - rank[boot[int(0.975 * boot.size)]]) <= 1
 
 
+@pytest.mark.physics
 def test_statistics_and_the_table_in_to_dict():
     """The JSON of the issue: samples, k_gamma per mesh type with mean, p50, p95, p99, max, p95_ci
     (mean <= max, p50 <= p95 <= p99 <= max, the interval around P95), and the rating table with a
@@ -250,6 +253,7 @@ def test_refusals_name_what_to_change():
         ep.tolerance_study(SIMPLE, Tolerances(), samples=0)
 
 
+@pytest.mark.physics
 def test_a_large_backlash_tolerance_keeps_the_dead_zone_non_negative():
     """Teeth drawn thicker than no play at all have no play: b + db >= 0 for every sample and mesh."""
     res = ep.tolerance_study(SIMPLE, Tolerances(backlash={"sp1": Tolerance(150e-6, "uniform")}), samples=200, seed=0)
@@ -258,6 +262,7 @@ def test_a_large_backlash_tolerance_keeps_the_dead_zone_non_negative():
     assert np.all(b + db >= 0.0) and np.any(b + db == 0.0) and db.max() > 50e-6
 
 
+@pytest.mark.physics
 def test_static_solver_gain_is_reciprocal_and_keeps_the_sun_torque():
     """C = diag(k) (I - R K^+ R^T diag(k)): C diag(1/k) is symmetric (the force at mesh i from an
     imposed deflection at mesh j equals that at j from i: Maxwell-Betti), and no error changes the
