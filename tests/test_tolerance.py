@@ -151,6 +151,31 @@ def test_the_linear_fast_path_equals_the_contact_solver():
 
 
 @pytest.mark.physics
+def test_pin_errors_match_centre_offsets_of_the_model():
+    """The pin errors through another route: each planet's drawn tangential and radial errors as one
+    fixed CentreOffset of the model (amplitude hypot(t, r) at angle_deg = pin angle + atan2(t, r))
+    solved by static_contact: the study's forces agree to 1e-9 of the largest, on the paper's six
+    planets at their different pin angles. And the nominal set's own error terms are taken at
+    t = 0, as static_contact takes them: a sun tip relief long enough to act there (4.5 mm of 20 um)
+    is in both alike."""
+    relieved = SIMPLE.with_overrides({"gears.s.tip_relief": 20e-6, "gears.s.tip_relief_length": 4.5e-3})
+    for gs in (PAPER, relieved):
+        pins = {p: Tolerance(30e-6) for p in gs.planets}
+        ds = ep.tolerance_study(gs, Tolerances(pin_tangential=pins, pin_radial=pins), samples=12, seed=8).dataset
+        base = nominal_set(gs)
+        for k in range(12):
+            offsets = []
+            for p in gs.planets:
+                t = float(ds.pin_tangential_error.sel(planet=p).values[k])
+                r = float(ds.pin_radial_error.sel(planet=p).values[k])
+                angle = gs.body(p).pin_angle_deg + math.degrees(math.atan2(t, r))
+                offsets.append(ep.CentreOffset(p, math.hypot(t, r), angle, rotating=False))
+            st = ep.static_contact(base.replace(errors=tuple(offsets)), with_errors=True)
+            f = ds.mesh_force.values[k]
+            assert np.max(np.abs(st.mesh_forces - f)) <= 1e-9 * np.max(np.abs(st.mesh_forces)), (gs.name, k)
+
+
+@pytest.mark.physics
 def test_floating_sun_invariants():
     """Statics of the simple set, derived: (1) a planet's rotation carries no support, and its two
     gears are one gear (same base radius), so its sun and ring mesh forces are equal, F_sp_i =
@@ -223,6 +248,26 @@ def test_percentile_interval_is_the_exact_bootstrap():
     rank = {v: i for i, v in enumerate(x)}
     assert abs(rank[lo] - rank[boot[int(0.025 * boot.size)]]) <= 1
     assert abs(rank[hi] - rank[boot[int(0.975 * boot.size)]]) <= 1
+
+
+@pytest.mark.physics
+@pytest.mark.parametrize("n, p", [(5, 0.5), (6, 0.95), (6, 0.5), (6, 0.99)])
+def test_percentile_interval_against_every_resample(n, p):
+    """For a few values every bootstrap resample can be listed (n^n equally likely): the exact
+    distribution of the resampled p-quantile x*_(ceil(p n)) gives the interval's ends as the first
+    order statistics whose probability reaches 2.5 % and 97.5 %; quantile_ci gives those, exactly.
+    One value alone: its own quantile and interval."""
+    import itertools
+
+    x = np.sort(np.random.default_rng(n).normal(size=n))
+    k = math.ceil(p * n)
+    counts = np.zeros(n)
+    for idx in itertools.product(range(n), repeat=n):
+        counts[sorted(idx)[k - 1]] += 1
+    cdf = np.cumsum(counts) / counts.sum()
+    lo, hi = int(np.argmax(cdf >= 0.025 - 1e-12)), int(np.argmax(cdf >= 0.975 - 1e-12))
+    assert quantile_ci(x, p) == (x[k - 1], x[lo], x[hi])
+    assert quantile_ci(x[:1], p) == (x[0], x[0], x[0])
 
 
 @pytest.mark.physics

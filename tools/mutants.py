@@ -172,6 +172,20 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
                 "assembly/statics.py:solve_elastic:+28:24-27:1000.0->2000.0"]),  # torque-balance tolerance
     ("a mesh whose gear a does not turn relative to the carrier has no mesh cycle (arm * relative speed is "
      "exactly 0 only for a set at rest, which is not run)", ["assembly/meshes.py:travel_directions:+5:27-65:GtE->Gt"]),
+    ("the clip of a uniform number at 0 (probability 2**-53) before the inverse normal CDF",
+     ["analysis/tolerance.py:Tolerance.deviation:+4:53-59:1e-300->2e-300"]),
+    ("a backlash deviation drawn as its mirror image: the distributions are symmetric, so the study's distribution "
+     "is the same", ["analysis/tolerance.py:draw:+16:20-33:Add->Sub"]),
+    ("the start of the contact iteration only: it converges to the same forces (unique) from any start",
+     ["analysis/tolerance.py:StaticSolver.contact:+5:14-20:Sub->Add",
+      "analysis/tolerance.py:StaticSolver.contact:+6:16-68:Sub->Add"]),
+    ("more samples sent to the contact solver (forces at or below 1 N): it gives the linear solution when every "
+     "contact is closed (tested to 1e-9), so no result changes",
+     ["analysis/tolerance.py:static_rows:+9:35-48:LtE->Lt", "analysis/tolerance.py:static_rows:+9:45-48:0.0->1.0"]),
+    ("the guard of ceil(p N) against round-off: p N within 1e-9 to 2e-9 above a whole number never occurs for the "
+     "percentiles used", ["analysis/tolerance.py:quantile_ci:+6:33-37:1e-09->2e-09"]),
+    ("a mesh type with a net load of exactly 0 N, or between 0 and 1 N: none in a loaded set",
+     ["analysis/tolerance.py:k_gamma_of:+7:13-22:Gt->GtE", "analysis/tolerance.py:k_gamma_of:+7:21-22:0->1"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
