@@ -156,9 +156,11 @@ def test_pin_errors_match_centre_offsets_of_the_model():
     fixed CentreOffset of the model (amplitude hypot(t, r) at angle_deg = pin angle + atan2(t, r))
     solved by static_contact: the study's forces agree to 1e-9 of the largest, on the paper's six
     planets at their different pin angles. And the nominal set's own error terms are taken at
-    t = 0, as static_contact takes them: a sun tip relief long enough to act there (4.5 mm of 20 um)
-    is in both alike."""
-    relieved = SIMPLE.with_overrides({"gears.s.tip_relief": 20e-6, "gears.s.tip_relief_length": 4.5e-3})
+    t = 0, as static_contact takes them: with a sun tip relief of 20 um over 4.5 mm on 4 planets, whose
+    sun meshes alternate by half a mesh cycle, the relief's error differs between the planets at
+    other times than t = 0 (it would change the sharing)."""
+    relieved = ep.preset("simple-planetary", planets=4).with_overrides({"gears.s.tip_relief": 20e-6,
+                                                                        "gears.s.tip_relief_length": 4.5e-3})
     for gs in (PAPER, relieved):
         pins = {p: Tolerance(30e-6) for p in gs.planets}
         ds = ep.tolerance_study(gs, Tolerances(pin_tangential=pins, pin_radial=pins), samples=12, seed=8).dataset
