@@ -184,6 +184,8 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
      ["analysis/tolerance.py:static_rows:+9:35-48:LtE->Lt", "analysis/tolerance.py:static_rows:+9:45-48:0.0->1.0"]),
     ("the guard of ceil(p N) against round-off: p N within 1e-9 to 2e-9 above a whole number never occurs for the "
      "percentiles used", ["analysis/tolerance.py:quantile_ci:+6:33-37:1e-09->2e-09"]),
+    ("one order statistic past the last (probability j / N > 1: NaN, after every finite value): never selected",
+     ["analysis/tolerance.py:quantile_ci:+7:25-26:1->2"]),
     ("a mesh type with a net load of exactly 0 N, or between 0 and 1 N: none in a loaded set",
      ["analysis/tolerance.py:k_gamma_of:+7:13-22:Gt->GtE", "analysis/tolerance.py:k_gamma_of:+7:21-22:0->1"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
