@@ -157,7 +157,10 @@ def test_one_lane_batch_equals_the_scalar_run(kernel: str) -> None:
 
 @pytest.mark.parametrize("kernel", KERNELS)
 def test_a_lane_does_not_depend_on_the_others(kernel: str) -> None:
-    """The same model and state give the same bits in any lane of any batch."""
+    """The same model and state give the same result in any lane of any batch: bit for bit on an
+    AVX2 build (every lane in the vector body of the loops), to round-off on a target whose vector
+    width splits the lanes between a vector body and a scalar remainder that round differently
+    (NUMBA_CPU_NAME=generic: 2 doubles per vector); lanes that mixed would differ by far more."""
     models = [assemble(paper(s)) for s in (2401.0, 2500.0, 2600.0, 2700.0, 2800.0)]
     y = {}
     for order in ([0, 1, 2, 3, 4], [4, 3, 2, 1, 0], [2], [3, 2]):
@@ -167,7 +170,8 @@ def test_a_lane_does_not_depend_on_the_others(kernel: str) -> None:
         for k, i in enumerate(order):
             y.setdefault(i, []).append(out[:, k])
     for runs in y.values():
-        assert all(np.array_equal(runs[0], r) for r in runs[1:])
+        scale = np.abs(runs[0]).max()
+        assert all(np.abs(runs[0] - r).max() <= 1e-12 * scale for r in runs[1:])
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
