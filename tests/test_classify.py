@@ -114,9 +114,9 @@ def test_a_contracting_transient_is_not_settled_not_quasi_periodic() -> None:
     assert verdict.to_dict()["reason"] == verdict.reason
     settled = strobe(system.flow, system.y0, 100, 100)
     assert classify(settled, lyap.exponent_per_s, k, system.tau).cls == "period-1"
-    # a contraction too weak to explain the drift over the record (exp(lambda tau n) > rtol) is left to the votes
-    assert classify(points, -2.0 * LYAPUNOV_MIN / system.tau, 0.0, system.tau).cls == "quasi-periodic"
-    assert classify(points[:8], lyap.exponent_per_s, None, system.tau).cls == "quasi-periodic"
+    # whatever the record's length (issue 20): 8 points of it, or a weaker contraction, are not a torus either
+    assert classify(points[:8], lyap.exponent_per_s, None, system.tau).cls == "undetermined"
+    assert classify(points, -2.0 * LYAPUNOV_MIN / system.tau, 0.0, system.tau).cls == "undetermined"
 
 
 def test_lorenz_largest_exponent() -> None:

@@ -32,11 +32,12 @@ Flow = Callable[[np.ndarray, int], np.ndarray]
 # far above accumulated round-off (~1e3 eps), far below any physical vibration amplitude.
 ROUNDOFF_FLOOR = 1e-9
 LYAPUNOV_MIN = 0.01  # chaos needs lambda tau above this (log-stretch per interval)
-# A record without a period is "not settled" (a transient, not a torus) when lambda tau < -LYAPUNOV_MIN (a
-# contraction as clear as the stretch chaos needs: beyond the bias ~ log(bounded stretch) / N of an N-interval
-# estimate on the zero exponent of a torus) and the record of n intervals contracts by exp(lambda tau n) < rtol:
-# a deviation present at its start has shrunk below the period tolerance by its end, so the points that fail
-# the period test are the drift of the record's start towards a periodic orbit (a torus has lambda = 0).
+# A record without a period is "not settled" (a transient, not a torus) when lambda tau < -LYAPUNOV_MIN: a
+# contraction as clear as the stretch chaos needs (beyond the bias ~ log(bounded stretch) / N of an N-interval
+# estimate on the zero exponent of a torus) means that the attractor the run reaches is a periodic orbit, so the
+# points that fail the period test are the drift of the record towards it, whatever the record's length (issue 20).
+DRIFT_MIN = 10.0  # a record whose steps |x_{n+1} - x_n| shrink by more than this factor over it (least-squares
+# fit of their logarithm) is a decaying transient: a torus or a chaotic set has steps without a trend
 ZERO_ONE_MIN = 0.5  # chaos needs K above this
 
 
@@ -77,10 +78,58 @@ def period_of(points: np.ndarray, rtol: float = 1e-3, max_period: int = 32,
     """
     x = np.asarray(points, dtype=float)
     x = x.reshape(len(x), -1)
-    tol = _period_tolerance(x, rtol, scale)
+    return _period(x, _period_tolerance(x, rtol, scale), max_period)
+
+
+def _period(x: np.ndarray, tol: np.ndarray, max_period: int) -> int | None:
+    """period_of on (n, d) points with a given per-coordinate tolerance (d,)."""
     for k in range(1, min(max_period, len(x) // 2) + 1):
         if np.all(np.abs(x[k:] - x[:-k]) <= tol):
             return k
+    return None
+
+
+def unsettled(points: np.ndarray, period: int | None, rtol: float = 1e-3, max_period: int = 32,
+              scale: np.ndarray | float | None = None) -> str | None:
+    """Why the strobed points are a transient, not a settled motion (None: no sign of one).
+
+    ``period`` is period_of(points, rtol, max_period, scale). The tolerance is the one of the whole
+    record throughout. A period k >= 2 is a transient when the record's last half (at least 2 k
+    points) repeats with a smaller period: its k points merge (a spiral towards a period-1 orbit
+    passes the period-3 test before it passes the period-1 test). Without a period, the record is a
+    transient when its last half repeats with some period (it has converged within the record), or
+    when its steps max_i |x_{n+1} - x_n|_i / tol_i shrink by more than DRIFT_MIN over the record (a
+    least-squares fit of their logarithm against n): the record x_n = a r^n + x* of a damped
+    oscillator (|r| < 1) fails both once |r|^n is small enough, a torus (steps of a rotation on a
+    closed curve, without a trend) or a chaotic set passes. A period 1 is never a transient here:
+    points that repeat to rtol after one period are period-1, settling or not.
+    """
+    x = np.asarray(points, dtype=float)
+    x = x.reshape(len(x), -1)
+    if period == 1 or len(x) < 4:
+        return None
+    tol = _period_tolerance(x, rtol, scale)
+    if period is not None:
+        tail = x[-max(len(x) // 2, 2 * period):]
+        smaller = _period(tail, tol, period - 1)
+        if smaller is not None:
+            return (f"not settled: the whole record repeats after {period} periods, its last {len(tail)} points "
+                    f"after {smaller}, a transient merging towards a shorter period; a longer settle (--settle) "
+                    "finds its period")
+        return None
+    tail = x[len(x) // 2:]
+    found = _period(tail, tol, max_period)
+    if found is not None:
+        return (f"not settled: its last {len(tail)} points repeat after {found} periods, the whole record does "
+                "not (a transient); a longer settle (--settle) finds its period")
+    steps = np.max(np.abs(np.diff(x, axis=0)) / tol, axis=1)
+    if len(steps) >= 3 and np.all(steps > 0.0):
+        n = np.arange(len(steps), dtype=float)
+        slope = np.polyfit(n, np.log(steps), 1)[0]
+        shrink = math.exp(-slope * n[-1])
+        if shrink > DRIFT_MIN:
+            return (f"not settled: its steps shrink by a factor {shrink:.3g} over the record (a decaying "
+                    "transient); a longer settle (--settle) finds its period")
     return None
 
 
@@ -246,8 +295,8 @@ class MotionClass(StrEnum):
     """The classes of a motion, in the order of their codes (0, 1, 2, 3, 4) in datasets; new
     classes are added at the end, so that a stored code keeps its meaning. UNDETERMINED: no period
     and a vote for chaos that the other test cannot confirm (it was not run, e.g. a record too
-    short for the 0-1 test, or --no-lyapunov): chaos is claimed only with both votes; or no period
-    in a record that has not settled (strictly contracting, see classify)."""
+    short for the 0-1 test, or --no-lyapunov): chaos is claimed only with both votes; or a record
+    that has not settled (a transient, see classify and unsettled); or values that are not finite."""
 
     PERIOD_1 = "period-1"
     PERIOD_K = "period-k"
@@ -340,22 +389,31 @@ def classify(points: np.ndarray, lyapunov_per_s: float | None, zero_one: float |
     consulted for period 1, see zero_one_test). At least one test is needed when no period is
     found, and tau [s] (the strobe interval) with lyapunov_per_s.
 
-    Before that: no period, but lambda tau < -lyapunov_min and exp(lambda tau n) < rtol over the n
-    points is "undetermined" with the reason "not settled": every direction contracts (no torus,
-    whose largest exponent is 0), and clearly enough over the record that the points failing the
-    period test are a transient drifting towards a periodic orbit (a longer settle finds its period).
+    Before that, a record that has not settled is "undetermined" with a reason saying so, whatever
+    its length (issue 20): points that are not all finite (NaN, inf: no verdict); a period k >= 2 or
+    no period where ``unsettled`` finds a transient (the record's last half repeats with a shorter
+    period, or its steps shrink by more than DRIFT_MIN); no period with lambda tau < -lyapunov_min
+    (every direction contracts: the run reaches a periodic orbit, no torus, whose largest exponent
+    is 0, and the points failing the period test are a transient drifting towards it; a longer
+    settle finds its period).
     """
+    if not np.all(np.isfinite(np.asarray(points, dtype=float))):
+        return Classification(MotionClass.UNDETERMINED, None, lyapunov_per_s, zero_one, True,
+                              "the record holds values that are not finite (NaN or inf): no verdict")
     period = period_of(points, rtol, max_period, scale)
     votes = _chaos_votes(lyapunov_per_s, None if period == 1 else zero_one, tau,
                          lyapunov_min, zero_one_min)
-    if period is not None:
+    transient = unsettled(points, period, rtol, max_period, scale)
+    if period is not None and transient is None:
         cls = MotionClass.PERIOD_1 if period == 1 else MotionClass.PERIOD_K
         return Classification(cls, period, lyapunov_per_s, zero_one, not any(votes))
-    if not votes:
+    if period is None and not votes:
         raise ValueError("no period found: lyapunov_per_s or zero_one is needed")
+    if transient is not None:
+        return Classification(MotionClass.UNDETERMINED, None, lyapunov_per_s, zero_one, True, transient)
     if lyapunov_per_s is not None and tau is not None:
         stretch = lyapunov_per_s * tau
-        if stretch < -lyapunov_min and stretch * len(points) < math.log(rtol):
+        if stretch < -lyapunov_min:
             return Classification(MotionClass.UNDETERMINED, None, lyapunov_per_s, zero_one, True,
                                   f"not settled: strictly contracting (lambda = {lyapunov_per_s:.3g} 1/s, "
                                   f"{stretch:.3g} per excitation period) while the strobe points still drift; "

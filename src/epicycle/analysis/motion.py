@@ -177,6 +177,8 @@ def motion(
         The class, its period, the exponent [1/s] and the 0-1 test's K.
     """
     points, scale = section(resp, mesh)
+    if not (np.all(np.isfinite(points)) and np.all(np.isfinite(scale))):
+        return classify(np.full_like(points, np.nan), None, None)  # undetermined: no verdict on NaN or inf
     k01 = zero_one_test(points[:, 0]) if len(points) >= ZERO_ONE_MIN_POINTS else None
     if not lyapunov and k01 is None and period_of(points, rtol, scale=scale) is None:
         lyapunov = True  # too few points for the 0-1 test and no period: only the exponent can tell

@@ -1,0 +1,148 @@
+"""Reliability, round three (issue 20): no verdict from a transient, nothing outside the output folder
+touched, a safe kernel cache, no dead grid axes, flags that do what they say, checked --over files,
+a meaningful LSC with back-flank contact, API misuse as one-line refusals, model files that read only
+what they should.
+
+Each test provokes the fault for real: a decaying record, a symlinked lock, a device node as a target,
+a cache directory another user can write, a grid whose axes address one key.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import epicycle as ep
+from epicycle.analysis.classify import LYAPUNOV_MIN, classify, period_of, zero_one_test
+
+SRC = Path(ep.__file__).parent
+ENV = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", MKL_NUM_THREADS="1",
+           PYTHONPATH=str(SRC.parent))
+
+
+def cmd(*argv: object) -> list[str]:
+    return [sys.executable, "-m", "epicycle", *map(str, argv)]
+
+
+def run(*argv: object, timeout: float = 300, env: dict[str, str] | None = None,
+        **kw) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(cmd(*argv), capture_output=True, text=True, timeout=timeout, env=env or ENV,
+                          check=False, **kw)
+
+
+def one_line_refusal(res: subprocess.CompletedProcess[str], *words: str) -> str:
+    """The stderr of a refusal: exit 2, one line (after any progress lines), no traceback, naming words."""
+    assert res.returncode == 2, (res.returncode, res.stderr[-2000:])
+    lines = [ln for ln in res.stderr.splitlines() if not re.match(r"^epicycle: \w+: \d+/\d+ ", ln)]
+    assert len(lines) == 1 and "Traceback" not in res.stderr, res.stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+    return lines[0]
+
+
+# ---- 2. no confident verdict from a transient ------------------------------------------------------
+
+TAU = 1e-3  # [s] the strobe interval of the synthetic records
+
+
+def spiral(rho: float, theta: float, n: int, amplitude: float = 1.0) -> np.ndarray:
+    """The strobe record x_k = a r^k + x* of a damped linear oscillator, r = rho exp(i theta): (n, 2)
+    points, x* = (3, -1) (the forced periodic orbit's point), a = amplitude (1, 0)."""
+    k = np.arange(n)
+    z = amplitude * rho ** k * np.exp(1j * theta * k)
+    return np.column_stack([3.0 + z.real, -1.0 + z.imag])
+
+
+@pytest.mark.parametrize("n", [8, 10, 19, 100, 1000])
+@pytest.mark.parametrize(("rho", "theta"), [(0.9, 2.0), (0.75, 2.0 * math.pi / 3.0), (0.97, 0.4), (0.6, 1.0)])
+def test_a_decaying_record_is_never_periodic_k_or_quasi_periodic(n: int, rho: float, theta: float) -> None:
+    """x_k = a r^k + x* with |r| < 1, classified with its exact exponent log(rho) / tau (lambda tau
+    = log rho <= -0.03 < -LYAPUNOV_MIN) and the 0-1 test where the record allows it: never
+    quasi-periodic, chaotic or period-k >= 2, whatever the record's length (issue 20: 8 to 19 points
+    were quasi-periodic before); a record that has converged to rtol is period-1, the truth."""
+    points = spiral(rho, theta, n)
+    k01 = zero_one_test(points[:, 0]) if n >= 100 else None
+    verdict = classify(points, math.log(rho) / TAU, k01, TAU)
+    assert verdict.cls in ("undetermined", "period-1"), (verdict.cls, verdict.period)
+    if verdict.cls == "undetermined":
+        assert "not settled" in (verdict.reason or "")
+    else:
+        assert rho ** (n // 2) < 1e-3  # converged within the record
+
+
+@pytest.mark.parametrize(("n", "rho"), [(100, 0.97), (100, 0.9), (1000, 0.995), (1000, 0.99)])
+def test_a_decaying_record_without_an_exponent_is_not_settled(n: int, rho: float) -> None:
+    """Without the exponent (--no-lyapunov, a record long enough for the 0-1 test), the record
+    alone: its steps shrink by rho^(n-2) < 1 / DRIFT_MIN over it, so it is not settled (the 0-1
+    test reads the bounded spiral as regular, K < 0.5, which was "quasi-periodic" before)."""
+    points = spiral(rho, 0.4, n)
+    k01 = zero_one_test(points[:, 0])
+    assert period_of(points) is None and k01 < 0.5
+    verdict = classify(points, None, k01, TAU)
+    assert verdict.cls == "undetermined" and "not settled" in (verdict.reason or ""), verdict
+
+
+def test_a_spiral_that_passes_the_period_3_test_is_not_period_3() -> None:
+    """The 2300 r/min case of issue 20 in closed form: a spiral turning by 2 pi / 3 per period and
+    decaying by 0.8, with the tolerance between its 3-step and 1-step differences, passes the
+    period-3 test (x_{n+3} - x_n = a r^n (r^3 - 1), |r^3 - 1| = 0.49) but not the period-1 one
+    (|r - 1| = 1.56) on the whole record; its last half repeats after 1 period: not settled."""
+    points = spiral(0.8, 2.0 * math.pi / 3.0, 10, amplitude=1e-3)
+    scale = np.array([1.0, 1.0])  # tol = 1e-3: between 0.49e-3 and 1.56e-3
+    assert period_of(points, scale=scale) == 3
+    verdict = classify(points, math.log(0.8) / TAU, None, TAU, scale=scale)
+    assert verdict.cls == "undetermined" and "after 1" in (verdict.reason or ""), verdict
+
+
+@pytest.mark.parametrize("n", [10, 19, 200])
+def test_a_torus_and_a_period_3_orbit_keep_their_classes(n: int) -> None:
+    """The transient tests do not overreach: a rotation by the golden angle on an ellipse (a torus,
+    exponent 0) stays quasi-periodic at every record length, a period-3 orbit with round-off noise
+    period-3, a fixed point with noise period-1."""
+    rng = np.random.default_rng(1)
+    phase = 2.0 * math.pi * (math.sqrt(5.0) - 1.0) / 2.0 * np.arange(n)
+    torus = np.column_stack([np.cos(phase), 0.3 * np.sin(phase)])
+    k01 = zero_one_test(torus[:, 0]) if n >= 100 else None
+    verdict = classify(torus, 0.0, k01, TAU)
+    assert (verdict.cls, verdict.reason) == ("quasi-periodic", None)
+    cycle = np.array([[1.0, 0.0], [-0.5, 0.8], [-0.4, -0.9]])
+    orbit = cycle[np.arange(n) % 3] + 1e-12 * rng.standard_normal((n, 2))
+    assert classify(orbit, -0.3 / TAU, None, TAU).period == 3
+    fixed = np.array([2.0, 1.0]) + 1e-13 * rng.standard_normal((n, 2))
+    assert classify(fixed, -0.3 / TAU, None, TAU).cls == "period-1"
+
+
+def test_the_short_record_bifurcation_of_issue_20_has_no_fabricated_verdict(tmp_path: Path) -> None:
+    """`bifurcation --preset simple-planetary --speeds 2000:2400:100 --record 10 --settle 3` (the
+    set is period-1 at every speed when settled): quasi-periodic at 2000 r/min and period-3 at 2300
+    r/min with "cells without a verdict: 0" before; now every cell is period-1 or undetermined,
+    and the undetermined ones (2000 up, 2300 down at least) counted in the summary."""
+    res = run("bifurcation", "--preset", "simple-planetary", "--speeds", "2000:2400:100", "--record", "10",
+              "--settle", "3", "--out", tmp_path / "b")
+    assert res.returncode == 0, res.stderr
+    classes = re.findall(r"r/min  (\S+)$", res.stdout, re.M)
+    assert classes and set(classes) <= {"period-1", "undetermined"}, res.stdout
+    counted = re.search(r"^undetermined: (\d+) of 10 \(no period, and a record that has not settled", res.stdout, re.M)
+    assert counted is not None and int(counted.group(1)) >= 2 and "undetermined" in classes, res.stdout
+
+
+def test_motion_of_a_record_with_nan_is_undetermined(tmp_path: Path) -> None:
+    """Response.motion() on an all-NaN or partly NaN record (it was quasi-periodic with lambda = -243
+    1/s): undetermined, saying why, no exponent computed from it."""
+    resp = ep.simulate(ep.preset("simple-planetary"), speed_rpm=2000.0,
+                       options=ep.SolverOptions(settle_periods=2, record_periods=8))
+    for part in (slice(None), slice(3, 5)):
+        ds = resp.dataset.copy(deep=True)
+        ds["mesh_deflection"].values[part] = np.nan
+        bad = type(resp)(**{**{f: getattr(resp, f) for f in resp.__dataclass_fields__}, "dataset": ds})
+        verdict = bad.motion()
+        assert verdict.cls == "undetermined" and "not finite" in (verdict.reason or "")
+        assert verdict.lyapunov_per_s is None
+    assert LYAPUNOV_MIN > 0
