@@ -18,9 +18,9 @@ $(VENV)/.docs-installed: $(VENV)/.installed
 
 demo: venv
 	$(VENV)/bin/epicycle show --preset ravigneaux-paper
-	$(VENV)/bin/epicycle simulate --preset ravigneaux-paper --speed 2401 --out $(OUT)/simulate
+	$(VENV)/bin/epicycle simulate --preset ravigneaux-paper --speed 2401 --out $(OUT)/simulate --force
 	@echo "figures and results: $(OUT)/simulate"
-	$(VENV)/bin/epicycle reproduce paper --quick --out $(OUT)/paper
+	$(VENV)/bin/epicycle reproduce paper --quick --out $(OUT)/paper --force
 	@echo "report of the quick reproduction: $(OUT)/paper/report.html"
 
 test: lint

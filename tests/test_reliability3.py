@@ -146,3 +146,149 @@ def test_motion_of_a_record_with_nan_is_undetermined(tmp_path: Path) -> None:
         assert verdict.cls == "undetermined" and "not finite" in (verdict.reason or "")
         assert verdict.lyapunov_per_s is None
     assert LYAPUNOV_MIN > 0
+
+
+# ---- 4. nothing outside the output folder touched, nothing finished overwritten --------------------
+
+SHORT = ("--preset", "simple-planetary", "--speed", "2000", "--settle", "1", "--record", "2", "--no-lyapunov")
+
+
+def test_a_planted_lock_link_is_refused_and_its_target_kept(tmp_path: Path) -> None:
+    """FOLDER/.lock as a symbolic link (or a hard link) to a file outside: the lock refuses it and
+    the target keeps its content (it was truncated to the writer's pid before); a fresh folder gets
+    its lock file created exclusively."""
+    from epicycle.errors import OptionsError
+    from epicycle.files import folder_lock
+
+    victim = tmp_path / "victim.txt"
+    victim.write_text("precious\n")
+    for how in ("symlink", "hardlink"):
+        folder = tmp_path / how
+        folder.mkdir()
+        (folder / ".lock").symlink_to(victim) if how == "symlink" else os.link(victim, folder / ".lock")
+        with pytest.raises(OptionsError, match=r"lock file"), folder_lock(folder):
+            pass
+        assert victim.read_text() == "precious\n"
+    res = run("simulate", *SHORT, "--out", tmp_path / "symlink")
+    one_line_refusal(res, "--out", ".lock")
+    assert victim.read_text() == "precious\n" and not (tmp_path / "symlink" / "response.nc").exists()
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    with folder_lock(fresh):
+        assert (fresh / ".lock").read_text().strip() == str(os.getpid())
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="a device node is made with mknod (root)")
+def test_writers_refuse_a_target_that_is_not_a_regular_file(tmp_path: Path) -> None:
+    """to_netcdf onto a character device (it replaced /dev/full as root), a FIFO, a symbolic link or
+    a folder: one-line OutputError, the node untouched, no temporary left; the CLI's set of files
+    likewise, with nothing of the set written."""
+    import stat
+
+    from epicycle.errors import OutputError
+
+    res = ep.modal(ep.preset("simple-planetary"))
+    device = tmp_path / "full"
+    os.mknod(device, stat.S_IFCHR | 0o666, os.makedev(1, 7))
+    fifo = tmp_path / "fifo.nc"
+    os.mkfifo(fifo)
+    outside = tmp_path / "outside.nc"
+    outside.write_bytes(b"keep")
+    link = tmp_path / "link.nc"
+    link.symlink_to(outside)
+    folder = tmp_path / "folder.nc"
+    folder.mkdir()
+    for target, kind in ((device, "character device"), (fifo, "FIFO"), (link, "symbolic link"), (folder, "folder")):
+        with pytest.raises(OutputError, match=kind) as exc:
+            res.to_netcdf(target)
+        assert "\n" not in str(exc.value)
+    assert stat.S_ISCHR(os.lstat(device).st_mode) and stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert link.is_symlink() and outside.read_bytes() == b"keep"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fifo.nc", "folder.nc", "full", "link.nc", "outside.nc"]
+    out = tmp_path / "run"
+    out.mkdir()
+    os.mkfifo(out / "response.nc")
+    cli = run("simulate", *SHORT, "--out", out, "--force")
+    one_line_refusal(cli, "response.nc", "FIFO")
+    assert sorted(p.name for p in out.iterdir() if p.name != ".lock") == ["response.nc"]
+
+
+def test_finished_results_are_not_taken_over_without_force(tmp_path: Path) -> None:
+    """A second simulate into a folder holding a finished run is refused before computing (naming
+    --force), the first run's files unchanged; with --force the new set replaces it and the earlier
+    run's figures that the new one does not write (here one of another mesh) are removed, not left
+    stale; a file that is no result (notes.txt) stays."""
+    out = tmp_path / "run"
+    first = run("simulate", *SHORT, "--out", out)
+    assert first.returncode == 0, first.stderr
+    (out / "phase_s9.png").write_bytes(b"an earlier run's figure")
+    (out / "notes.txt").write_text("mine")
+    def files() -> dict[str, bytes]:
+        return {p.name: p.read_bytes() for p in out.iterdir() if p.name != ".lock"}
+
+    before = files()
+    again = run("simulate", *SHORT, "--out", out)
+    one_line_refusal(again, "--out", "finished results", "--force", "response.nc")
+    assert files() == before
+    forced = run("simulate", *SHORT, "--out", out, "--force")
+    assert forced.returncode == 0, forced.stderr
+    names = {p.name for p in out.iterdir()}
+    assert "phase_s9.png" not in names and "response.nc" in names and "notes.txt" in names
+
+
+def test_a_second_writer_of_any_command_is_refused_while_the_first_holds_the_folder(tmp_path: Path) -> None:
+    """The lock for every writing command, not only sweeps: while a run holds FOLDER's lock (here this
+    test process), simulate, modal and campbell into it are refused at once with the holder's pid,
+    before computing, and write nothing."""
+    from epicycle.files import folder_lock
+
+    out = tmp_path / "busy"
+    out.mkdir()
+    with folder_lock(out):
+        for argv in (("simulate", *SHORT), ("modal", "--preset", "simple-planetary"),
+                     ("campbell", "--preset", "simple-planetary", "--speeds", "0:3000:1000")):
+            res = run(*argv, "--out", out)
+            one_line_refusal(res, "another run", str(os.getpid()))
+        assert [p.name for p in out.iterdir()] == [".lock"]
+    assert list(out.iterdir()) == []  # the lock file goes with its holder
+
+
+def test_a_failed_run_into_a_new_folder_leaves_no_folder(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """out_folder creates and locks a new --out folder before computing; a run that then fails (here
+    its simulation diverges) removes it again, lock file and all, and releases the lock."""
+    from epicycle.cli import main
+    from epicycle.errors import SimulationError
+    from epicycle.files import folder_lock
+
+    def diverge(*args, **kw):
+        assert (tmp_path / "new" / "deeper" / ".lock").exists()  # held while computing
+        raise SimulationError("diverged at t = 1 s")
+
+    monkeypatch.setattr("epicycle.cli.model_cmds.simulate", diverge)
+    out = tmp_path / "new" / "deeper"
+    assert main(["simulate", *SHORT, "--out", str(out)]) == 2
+    assert not (tmp_path / "new").exists()
+    out.mkdir(parents=True)
+    with folder_lock(out):  # released
+        pass
+
+
+def test_a_sweep_folder_without_its_chunks_is_not_overwritten(tmp_path: Path) -> None:
+    """A finished sweep whose chunks/ was removed: a new sweep into it is refused (it was taken over
+    with exit 0, a stale map left beside the new results); --force replaces it."""
+    import shutil
+
+    out = tmp_path / "sw"
+    argv = ("sweep", "--preset", "simple-planetary", "--grid", "speed_rpm=1500,2500", "--grid", "floating.all=1,0.8",
+            "--record", "8", "--settle", "1", "--no-lyapunov", "--chunk", "2", "--workers", "1", "--out", out)
+    first = run(*argv)
+    assert first.returncode == 0, first.stderr
+    assert (out / "sweep.nc").exists() and (out / "sweep_maps.png").exists()
+    shutil.rmtree(out / "chunks")
+    before = (out / "sweep.nc").read_bytes()
+    again = run(*argv)
+    one_line_refusal(again, "--out", "--force", "sweep.nc")
+    assert (out / "sweep.nc").read_bytes() == before
+    forced = run(*argv, "--force")
+    assert forced.returncode == 0, forced.stderr
+    assert (out / "chunks").is_dir() and len(list((out / "chunks").glob("chunk_*.nc"))) == 2

@@ -14,6 +14,14 @@ regular files.
   OutputErrors.
 * ``folder_lock(folder)``: an exclusive lock (flock) on FOLDER/.lock while a run writes there;
   the kernel releases it when the process ends, however it ends, so a stale lock cannot exist.
+  The lock file is created exclusively, never opened through a symbolic link, and refused when it
+  is not a regular file of its own (a planted link would have its target truncated). Reentrant
+  within a process (the CLI holds it for a whole command, a sweep takes it again).
+* ``check_target(path)``: every writer (write_atomic, atomic_path, staged sets) refuses a target
+  that exists and is not a regular file (a device node, a FIFO, a socket, a folder, a symbolic
+  link): a rename would replace that node, or the write go where a link points.
+* ``finished_results(folder)``: the finished results of an earlier run (NetCDF files, figures,
+  reports, a sweep's chunks); the CLI refuses such a folder unless --force.
 * ``read_text(path)``: a UTF-8 regular file of bounded size; a FIFO is refused without waiting
   for a writer, as are devices and folders.
 
@@ -69,6 +77,27 @@ def _remove_stale(p: Path) -> None:
                 os.unlink(e.path)
 
 
+def _kind(mode: int) -> str:
+    if stat.S_ISLNK(mode):
+        return "symbolic link"
+    return next((name for test, name in _KINDS if test(mode)), "special file")
+
+
+def check_target(path: str | os.PathLike[str]) -> None:
+    """Refuse (OutputError) to replace ``path`` unless it is absent or a regular file: a rename onto a
+    device node, a FIFO, a socket, a folder or a symbolic link would replace that node itself (as root,
+    ``/dev/full`` became a regular file) or write where the link points, outside the folder meant."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise _cannot_write(Path(path), exc) from None
+    if not stat.S_ISREG(mode):
+        raise OutputError(f"cannot write {str(path)!r}: it is a {_kind(mode)}, not a regular file; "
+                          "nothing was replaced (remove it or choose another name)")
+
+
 def _temporary(p: Path) -> str:
     fd, tmp = tempfile.mkstemp(dir=p.parent, prefix=f".{p.name}.{_HOST}-{os.getpid()}-", suffix=".tmp")
     os.close(fd)
@@ -82,11 +111,13 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[str]:
     Leftovers of earlier writes of ``path`` that were killed mid-way are removed first.
     """
     p = Path(path)
+    check_target(p)
     _remove_stale(p)
     tmp = _temporary(p)
     try:
         yield tmp
         os.chmod(tmp, 0o644)
+        check_target(p)
         os.replace(tmp, p)
     finally:
         Path(tmp).unlink(missing_ok=True)
@@ -158,6 +189,7 @@ class OutputSet:
         FOLDER/name; returns the final path (the file appears there on commit)."""
         payload = data() if callable(data) else data
         target = self.folder / name
+        check_target(target)
         self._ensure_folder(target.parent)  # FOLDER, or a subfolder of it named in ``name``
         _remove_stale(target)
         tmp = _temporary(target)
@@ -173,6 +205,8 @@ class OutputSet:
     def commit(self) -> list[Path]:
         """Rename every staged file into place; on a failure the ones already placed are removed."""
         placed: list[Path] = []
+        for target in self._temps:
+            check_target(target)
         try:
             for target, tmp in self._temps.items():
                 os.replace(tmp, target)
@@ -217,32 +251,116 @@ def staged(folder: str | os.PathLike[str]) -> Iterator[OutputSet]:
         raise
 
 
+def _open_lock(folder: Path, key: str) -> int:
+    """The descriptor of FOLDER/.lock, created exclusively (O_EXCL) or, when it exists, opened without
+    following a symbolic link (O_NOFOLLOW) and only if it is a regular file with one link: a planted
+    symbolic or hard link would otherwise have its target truncated by the writer's pid."""
+    p = folder / LOCK_NAME
+    shown = f"{key} {str(folder)!r}"
+    flags = os.O_RDWR | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_NONBLOCK", 0)
+    try:
+        fd = os.open(p, flags | os.O_CREAT | os.O_EXCL, 0o644)
+    except FileExistsError:
+        try:
+            mode = os.lstat(p).st_mode
+            if not stat.S_ISREG(mode):
+                raise OptionsError(f"{shown}: its lock file {LOCK_NAME} is a {_kind(mode)}, not a regular file; "
+                                   "remove it") from None
+            fd = os.open(p, flags)
+        except OSError as exc:
+            raise OptionsError(f"{shown}: cannot open its lock file ({exc.strerror})") from None
+    except OSError as exc:
+        raise OptionsError(f"{shown}: cannot create its lock file ({exc.strerror})") from None
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+        os.close(fd)
+        what = "a hard link to another file" if stat.S_ISREG(info.st_mode) else f"a {_kind(info.st_mode)}"
+        raise OptionsError(f"{shown}: its lock file {LOCK_NAME} is {what}, not a file of its own; remove it")
+    return fd
+
+
 @contextlib.contextmanager
 def folder_lock(folder: str | os.PathLike[str], key: str = "--out") -> Iterator[None]:
     """Hold an exclusive lock on FOLDER/.lock (the folder must exist); a second holder is refused
     at once with the holder's process id (OptionsError). POSIX flock: released by the kernel when
     the holder ends, so a crashed run leaves no stale lock (local file systems; NFS maps flock to
-    its own locks)."""
+    its own locks). The holder removes the file before releasing it; a run that locked a file
+    unlinked meanwhile (its inode no longer the path's) opens the path again."""
+    held = os.path.realpath(folder)
+    if held in _HELD:  # this process holds it already (the CLI holds it for the whole command): reentrant
+        _HELD[held] += 1
+        try:
+            yield
+        finally:
+            _HELD[held] -= 1
+        return
     p = Path(folder) / LOCK_NAME
-    try:
-        fd = os.open(p, os.O_RDWR | os.O_CREAT, 0o644)
-    except OSError as exc:
-        raise OptionsError(f"{key} {str(Path(folder))!r}: cannot create its lock file ({exc.strerror})") from None
+    for _ in range(8):  # another holder may unlink the file between our open and our flock: open again
+        fd = _open_lock(Path(folder), key)
+        if os.name != "posix":
+            break
+        import fcntl
+
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
+            os.close(fd)
+            raise OptionsError(f"{key} {str(Path(folder))!r}: another run (process {holder}) is writing "
+                               "this folder; wait for it to end or use another folder") from None
+        try:
+            same = os.stat(p, follow_symlinks=False).st_ino == os.fstat(fd).st_ino
+        except OSError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    else:
+        raise OptionsError(f"{key} {str(Path(folder))!r}: its lock file keeps changing; another run is writing "
+                           "this folder")
     try:
         if os.name == "posix":
-            import fcntl
-
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError:
-                holder = os.pread(fd, 32, 0).decode(errors="replace").strip() or "unknown"
-                raise OptionsError(f"{key} {str(Path(folder))!r}: another run (process {holder}) is writing "
-                                   "this folder; wait for it to end or use another folder") from None
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        yield
+        _HELD[held] = 1
+        try:
+            yield
+        finally:
+            del _HELD[held]
+            with contextlib.suppress(OSError):  # still ours (held): removed before it is released
+                if os.stat(p, follow_symlinks=False).st_ino == os.fstat(fd).st_ino:
+                    os.unlink(p)
     finally:
         os.close(fd)
+
+
+_HELD: dict[str, int] = {}  # the folders whose lock this process holds (real path -> depth)
+
+# what an epicycle command leaves in its folder as its finished results (cli/outputs.py, sweeps, reproduce)
+RESULT_SUFFIXES = (".nc", ".png")
+RESULT_NAMES = ("report.html", "report.md", "results.json", "sweep.json")
+RESULT_FOLDERS = ("chunks", "figures", "data")
+
+
+def finished_results(folder: str | os.PathLike[str]) -> list[str]:
+    """The names in ``folder`` (top level; NetCDF files first, then sorted) that are the finished results of an epicycle run:
+    NetCDF files, figures, reports, a sweep's manifest and its chunks, a reproduction's figures and
+    data (hidden files, temporaries and the lock are not results)."""
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return []
+    found = []
+    for e in entries:
+        if e.name.startswith("."):
+            continue
+        if e.name in RESULT_FOLDERS:
+            with contextlib.suppress(OSError):
+                if e.is_dir(follow_symlinks=False) and any(True for _ in os.scandir(e.path)):
+                    found.append(e.name + "/")
+        elif e.name.endswith(RESULT_SUFFIXES) or e.name in RESULT_NAMES:
+            found.append(e.name)
+    return sorted(found, key=lambda name: (not name.endswith(".nc"), name))
 
 
 _KINDS = ((stat.S_ISDIR, "folder"), (stat.S_ISFIFO, "FIFO (named pipe)"), (stat.S_ISCHR, "character device"),

@@ -53,7 +53,7 @@ import xarray as xr
 from .._version import __version__
 from ..assembly import assemble
 from ..errors import EpicycleError, Interrupted, OptionsError, SimulationError, located, reworded
-from ..files import LOCK_NAME, folder_lock, output_folder, read_text, write_atomic
+from ..files import LOCK_NAME, finished_results, folder_lock, output_folder, read_text, write_atomic
 from ..limits import DASK_NO_WORKER_TIMEOUT_S, MAX_GRID_POINTS, MAX_SPEEDS, check_speeds_rpm
 from ..linalg import single_thread
 from ..model import GearSet, dumps, loads, parse_value
@@ -352,30 +352,58 @@ def _check_chunk(p: Path, spec: SweepSpec, sweep_id: str) -> int:
     return index
 
 
-def _prepare(out: Path, manifest: dict[str, Any], resume: bool, spec: SweepSpec) -> set[int]:
+def _prepare(out: Path, manifest: dict[str, Any], resume: bool, spec: SweepSpec, force: bool = False) -> set[int]:
     """Check the (locked) output folder and return the chunks already done. A folder holding a
-    sweep that stored no chunk yet holds nothing to lose: it is taken over."""
+    sweep that stored no chunk yet and no finished result holds nothing to lose: it is taken over.
+    Finished results (sweep.nc, maps; files.finished_results) without chunks, or another sweep's
+    chunks, are refused unless ``force``, which removes them (and this sweep's chunks without
+    ``resume``) before anything is computed."""
     mpath = out / MANIFEST
     entries = [e for e in out.iterdir() if e.name != LOCK_NAME and not e.name.endswith(".tmp")]
     chunk_files = _stored_chunks(out)
-    if entries:
+    if entries and force:
+        old_id = _manifest_id(out, mpath) if mpath.exists() else None
+        if not (resume and chunk_files and old_id == manifest["id"]):
+            _clear(out, chunk_files)
+            chunk_files = []
+    elif entries:
         if not mpath.exists():
-            raise OptionsError(f"--out {str(out)!r}: a non-empty folder that is not an epicycle sweep; refusing to write into it")
-        text = read_text(mpath, MANIFEST, 2**28)
-        try:
-            old = json.loads(text)
-        except json.JSONDecodeError:
-            raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it") from None
-        if not isinstance(old, dict):
-            raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it")
-        if chunk_files and old.get("id") != manifest["id"]:
-            raise OptionsError(f"--out {str(out)!r}: holds another sweep (different model, grid or settings); use a new folder")
+            raise OptionsError(f"--out {str(out)!r}: a non-empty folder that is not an epicycle sweep; refusing to "
+                               "write into it (--force replaces its results)")
+        old_id = _manifest_id(out, mpath)
+        if chunk_files and old_id != manifest["id"]:
+            raise OptionsError(f"--out {str(out)!r}: holds another sweep (different model, grid or settings); use a "
+                               "new folder (or --force to replace it)")
         if chunk_files and not resume:
             raise OptionsError(f"--out {str(out)!r}: holds this sweep already; add --resume to continue it")
+        results = [n for n in finished_results(out) if n != MANIFEST]
+        if not chunk_files and results:
+            raise OptionsError(f"--out {str(out)!r}: holds the finished results of a sweep without its chunks "
+                               f"({', '.join(results[:4])}); add --force to replace them, or use another folder")
     if not mpath.exists() or not chunk_files:  # the manifest first: a folder with chunks always says whose they are
         _write_manifest(out, manifest)
     (out / "chunks").mkdir(exist_ok=True)
     return {_check_chunk(p, spec, manifest["id"]) for p in chunk_files}
+
+
+def _manifest_id(out: Path, mpath: Path) -> Any:
+    text = read_text(mpath, MANIFEST, 2**28)
+    try:
+        old = json.loads(text)
+    except json.JSONDecodeError:
+        raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it") from None
+    if not isinstance(old, dict):
+        raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it")
+    return old.get("id")
+
+
+def _clear(out: Path, chunk_files: list[Path]) -> None:
+    """--force: remove the finished results of the earlier run (files, not folders) and its chunks."""
+    for p in chunk_files:
+        p.unlink(missing_ok=True)
+    for name in finished_results(out):
+        if not name.endswith("/"):
+            (out / name).unlink(missing_ok=True)
 
 
 @dataclass(frozen=True)
@@ -470,6 +498,7 @@ def sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    force: bool = False,
 ) -> SweepResult:
     """Run a sweep and return the combined dataset, also written to OUT/sweep.nc.
 
@@ -494,6 +523,9 @@ def sweep(
         Keep the chunks already stored in ``out`` (checked to belong to this sweep) and run the rest.
     progress : callable, optional
         ``progress(done, total)``, called after each chunk.
+    force : bool
+        Replace what ``out`` holds of an earlier run (finished results without chunks, another
+        sweep's chunks, this sweep's chunks without ``resume``) instead of refusing it.
 
     Returns
     -------
@@ -511,7 +543,7 @@ def sweep(
     try:
         out.mkdir(parents=True, exist_ok=True)
         with folder_lock(out):
-            done = _prepare(out, manifest, resume, spec)
+            done = _prepare(out, manifest, resume, spec, force)
             _run(out, spec, manifest, done, workers, client, progress)
             return SweepResult(combine(out, spec))
     finally:

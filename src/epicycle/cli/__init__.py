@@ -29,6 +29,7 @@ from typing import Any, NoReturn
 from .._version import __version__
 from ..errors import EpicycleError, Interrupted, printable
 from .common import NORMAL, add_verbosity_arguments, detail, set_verbosity, silence_stdout
+from .outputs import release, set_force
 
 COMMAND_MODULES = ("model_cmds", "design_cmds", "modal_cmds", "dynamics_cmds", "engineering_cmds", "orbit_cmds",
                    "reproduce_cmds")
@@ -76,6 +77,11 @@ def _complete(p: argparse.ArgumentParser) -> None:
             _complete(q)
     else:
         add_verbosity_arguments(p)
+        if any("--out" in a.option_strings for a in p._actions):
+            p.add_argument("--force", action="store_true",
+                           help="replace the finished results of an earlier run in --out (NetCDF files, figures, "
+                                "reports; those the new run does not write again are removed); without it such a "
+                                "folder is refused")
 
 
 def _on_sigterm(signum: int, frame: Any) -> None:
@@ -112,6 +118,7 @@ def _run(argv: list[str] | None) -> int:
                 args.help_of.print_help(sys.stderr)
             return 2
         set_verbosity(args.verbosity)
+        set_force(getattr(args, "force", False))
         t0 = time.perf_counter()
         rc = int(args.func(args) or 0)
         detail(f"{args.command}: done in {time.perf_counter() - t0:.2f} s, exit code {rc}")
@@ -164,6 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         rc = _run(argv)
     finally:
+        release()  # the --out folder's lock; a folder created for a run that wrote nothing is removed
         sys.unraisablehook = unraisable
         if handler is not None:
             signal.signal(signal.SIGTERM, handler)

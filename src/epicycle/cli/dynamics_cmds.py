@@ -34,7 +34,7 @@ from .common import (
     print_json,
     speeds_help,
 )
-from .outputs import announce, flag_names, out_folder, progress_bar, refuse_locked, write_outputs, write_sweep_maps
+from .outputs import announce, flag_names, out_folder, progress_bar, write_outputs, write_sweep_maps
 
 
 def _point_arguments(p: argparse.ArgumentParser) -> None:
@@ -176,8 +176,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     est = dataclasses.replace(est, output_bytes=est.output_bytes + FIGURE_BYTES)
     est.check(f"the sweep of {int(np.prod([len(a.values) for a in axes]))} grid points",
               "use fewer grid points, fewer --workers, fewer --lanes, a shorter --record or higher speeds")
-    out = out_folder(args.out, est)
-    refuse_locked(out)
+    out = out_folder(args.out, est, finished=False)  # sweep() checks its own folder (chunks, --resume, --force)
     announce(est, "sweep")
     detail(f"sweep: {len(spec.chunks())} chunks of up to {args.chunk} speeds, "
            + (f"on the Dask scheduler {args.scheduler}" if args.scheduler else
@@ -185,7 +184,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
            + f", Lyapunov exponent {'on' if args.lyapunov else 'off'}")
     t0 = time.perf_counter()
     with flag_names(), progress_bar("sweep", lines=True, unit="chunks") as bar:
-        res = sweep(gs, spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=bar)
+        res = sweep(gs, spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=bar,
+                    force=args.force)
     elapsed = time.perf_counter() - t0
     written = [out / "sweep.nc"] + write_sweep_maps(res, out)
     outputs = [str(p) for p in written]

@@ -1,8 +1,10 @@
 """What the CLI writes: result files and figures into --out folders, progress on stderr.
 
 Every command with --out follows one sequence: the inputs are checked and the run is estimated
-(memory, output size, steps) first; ``out_folder`` then refuses a folder that cannot be written or
-lacks room for the outputs, before any computing; the results are computed; and ``write_outputs``
+(memory, output size, steps) first; ``out_folder`` then refuses a folder that cannot be written,
+lacks room for the outputs, is being written by another run (its lock, held from here to the end
+of the command by every writing command) or holds the finished results of another run (without
+--force), before any computing; the results are computed; and ``write_outputs``
 writes them as one set (files.staged: all files appear, or, on a full disk or Ctrl-C, none, with
 no temporary left behind).
 
@@ -15,6 +17,7 @@ pipe, where a bar cannot be redrawn.
 from __future__ import annotations
 
 import contextlib
+import os
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -22,8 +25,8 @@ from pathlib import Path
 
 from ..analysis.response import Response
 from ..analysis.sweep import SweepResult
-from ..errors import EpicycleError
-from ..files import folder_lock, output_folder, staged
+from ..errors import EpicycleError, OptionsError
+from ..files import LOCK_NAME, finished_results, folder_lock, output_folder, staged
 from ..limits import LONG_RUN_STEPS
 from ..plots.save import figure_bytes, save_figure
 from ..simulation import Estimate
@@ -71,17 +74,63 @@ def flag_names() -> Iterator[None]:
         raise
 
 
-def out_folder(path: str, estimate: Estimate | None = None) -> Path:
-    """The --out folder, refused unless it can be written and has room for the estimated outputs."""
-    return output_folder(path, "--out", need_bytes=0.0 if estimate is None else estimate.output_bytes)
+_FORCE = [False]  # --force of the command being run (set_force)
+_SESSION: list[contextlib.ExitStack] = []  # the --out folder's lock, held until the command ends (release)
+_CREATED: list[Path] = []  # folders out_folder created (removed by release when nothing was written there)
 
 
-def refuse_locked(out: Path) -> None:
-    """Refuse at once a folder another run holds the lock of (files.folder_lock), before a long
-    run is announced; the run itself takes the lock again (and refuses then if it lost a race)."""
-    if out.is_dir():
-        with folder_lock(out):
-            pass
+def set_force(force: bool) -> None:
+    """--force of the command being run: the finished results of an earlier run in --out may be replaced."""
+    _FORCE[0] = bool(force)
+
+
+def out_folder(path: str, estimate: Estimate | None = None, finished: bool = True) -> Path:
+    """The --out folder, refused unless it can be written and has room for the estimated outputs,
+    then held: created when missing and locked (files.folder_lock) until the command ends (release),
+    so that a second run into it is refused at once, whatever the command; refused when it holds the
+    finished results of another run (files.finished_results) unless --force (``finished`` False: the
+    caller checks them itself, as a sweep does with its chunks and --resume)."""
+    out = output_folder(path, "--out", need_bytes=0.0 if estimate is None else estimate.output_bytes)
+    missing = []
+    p = out
+    while not os.path.lexists(p):
+        missing.append(p)
+        p = p.parent
+    for d in reversed(missing):
+        try:
+            d.mkdir()
+        except OSError as exc:
+            release()
+            raise OptionsError(f"--out {str(out)!r}: cannot create {str(d)!r} ({exc.strerror})") from None
+        _CREATED.append(d)
+    if not _SESSION:
+        _SESSION.append(contextlib.ExitStack())
+    try:
+        _SESSION[0].enter_context(folder_lock(out))
+    except EpicycleError:
+        release()
+        raise
+    if finished and not _FORCE[0]:
+        names = finished_results(out)
+        if names:
+            shown = ", ".join(names[:4]) + (f" and {len(names) - 4} more" if len(names) > 4 else "")
+            release()
+            raise OptionsError(f"--out {str(out)!r}: holds the finished results of another run ({shown}); "
+                               "add --force to replace them, or use another folder")
+    return out
+
+
+def release() -> None:
+    """End of a command: release the --out lock, and remove the folders out_folder created when
+    nothing was written into them (only the lock file)."""
+    while _SESSION:
+        _SESSION.pop().close()
+    for d in reversed(_CREATED):
+        with contextlib.suppress(OSError):
+            if {e.name for e in os.scandir(d)} <= {LOCK_NAME}:
+                (d / LOCK_NAME).unlink(missing_ok=True)
+                d.rmdir()
+    _CREATED.clear()
 
 
 def announce(estimate: Estimate, what: str) -> None:
@@ -140,9 +189,23 @@ def progress_bar(label: str, lines: bool = False, unit: str = "steps") -> Iterat
 
 
 def write_outputs(out: Path, files: dict[str, Callable[[], bytes]]) -> list[Path]:
-    """Write every file (name -> a function giving its bytes) into ``out`` as one set."""
-    with staged(out) as outs:
-        return [outs.write(name, make) for name, make in files.items()]
+    """Write every file (name -> a function giving its bytes) into ``out`` as one set, under the
+    folder's lock; with --force, the finished results of the earlier run that the new set does not
+    replace are removed after it is written (no stale figure beside new results)."""
+    with folder_lock(out), staged(out) as outs:
+        written = [outs.write(name, make) for name, make in files.items()]
+    if _FORCE[0]:
+        remove_stale(out, written)
+    return written
+
+
+def remove_stale(out: Path, written: list[Path]) -> None:
+    """Remove the result files (files.finished_results, not folders) in ``out`` that are not ``written``."""
+    keep = {p.name for p in written}
+    for name in finished_results(out):
+        if not name.endswith("/") and name not in keep:
+            with contextlib.suppress(OSError):
+                (out / name).unlink()
 
 
 def write_simulation(resp: Response, out: Path, figures: bool = True, mesh: str | None = None,
