@@ -292,3 +292,145 @@ def test_a_sweep_folder_without_its_chunks_is_not_overwritten(tmp_path: Path) ->
     forced = run(*argv, "--force")
     assert forced.returncode == 0, forced.stderr
     assert (out / "chunks").is_dir() and len(list((out / "chunks").glob("chunk_*.nc"))) == 2
+
+
+# ---- 5. the kernel cache is safe ----------------------------------------------------------------
+
+LORENZ = ("import epicycle, epicycle.testing as ts; s = ts.lorenz(); "
+          "print(epicycle.__file__); print(repr(s.flow(s.y0, 3).tolist()))")
+OTHER_UID = 4242  # "another user"
+
+
+def package_copy(tmp_path: Path) -> tuple[Path, Path]:
+    """A copy of the package without any compiled cache: (its parent for PYTHONPATH, the package)."""
+    import shutil
+
+    root = tmp_path / "pkg"
+    shutil.copytree(SRC, root / "epicycle", ignore=shutil.ignore_patterns("__pycache__"))
+    return root, root / "epicycle"
+
+
+def run_py(code: str, root: Path, extra: dict[str, str], prelude: str = "") -> subprocess.CompletedProcess[str]:
+    env = dict(ENV, PYTHONPATH=str(root), **extra)
+    return subprocess.run([sys.executable, "-c", prelude + code], capture_output=True, text=True, timeout=600,
+                          env=env, check=False, cwd=root)
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="another user's directory is made with chown (root)")
+def test_generated_kernels_never_come_from_a_directory_another_user_can_write(tmp_path: Path) -> None:
+    """$EPICYCLE_KERNEL_DIR with mode 0777, $XDG_CACHE_HOME owned by another user, and the shared
+    temporary folder's epicycle-kernels-UID planted by another user: none is used (a planted pickle
+    there was executed); the folder used is this user's, mode 0700, and the planted ones stay as
+    they were."""
+    world = tmp_path / "world"
+    world.mkdir()
+    os.chmod(world, 0o777)
+    foreign = tmp_path / "xdg"
+    (foreign / "epicycle" / "kernels").mkdir(parents=True)
+    for d in (foreign, foreign / "epicycle", foreign / "epicycle" / "kernels"):
+        os.chown(d, OTHER_UID, OTHER_UID)
+    tmp = tmp_path / "tmp"
+    (tmp / f"epicycle-kernels-{os.geteuid()}").mkdir(parents=True)
+    os.chown(tmp / f"epicycle-kernels-{os.geteuid()}", OTHER_UID, OTHER_UID)
+    res = run_py("from epicycle.kernel.generated import cache_dir; print(cache_dir())", SRC.parent,
+                 {"EPICYCLE_KERNEL_DIR": str(world), "XDG_CACHE_HOME": str(foreign), "TMPDIR": str(tmp)})
+    assert res.returncode == 0, res.stderr
+    used = Path(res.stdout.strip())
+    assert used not in (world, foreign / "epicycle" / "kernels", tmp / f"epicycle-kernels-{os.geteuid()}")
+    assert not any(p.is_relative_to(used) or used.is_relative_to(p) for p in (world, foreign))
+    assert list(world.iterdir()) == [] and list((foreign / "epicycle" / "kernels").iterdir()) == []
+    # a folder of this user, 0700, is used as it is
+    mine = tmp_path / "mine"
+    res = run_py("from epicycle.kernel.generated import cache_dir; print(cache_dir())", SRC.parent,
+                 {"EPICYCLE_KERNEL_DIR": str(mine)})
+    assert Path(res.stdout.strip()) == mine and (os.stat(mine).st_mode & 0o777) == 0o700
+
+
+@pytest.mark.skipif(os.geteuid() != 0, reason="another user's directory is made with chown (root)")
+def test_a_pickle_planted_in_a_writable_cache_is_never_loaded(tmp_path: Path) -> None:
+    """The package's own __pycache__ made writable by others (0777) after a first run cached a
+    function there, and its numba index replaced by a pickle that makes a marker folder when
+    loaded: the next run does not load it (no marker), caches elsewhere and gives the same result."""
+    import pickle
+
+    root, pkg = package_copy(tmp_path)
+    first = run_py(LORENZ, root, {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(tmp_path / "xdg")})
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.splitlines()[0] == str(pkg / "__init__.py")
+    indexes = list((pkg / "__pycache__").glob("testing.*.nbi"))
+    assert indexes, list((pkg / "__pycache__").iterdir())
+    marker = tmp_path / "PWNED"
+
+    class Payload:
+        def __reduce__(self):
+            return (os.mkdir, (str(marker),))
+
+    for p in indexes:
+        p.write_bytes(pickle.dumps(Payload()))
+    os.chmod(pkg / "__pycache__", 0o777)
+    second = run_py(LORENZ, root, {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(tmp_path / "xdg")})
+    assert second.returncode == 0, second.stderr
+    assert not marker.exists()
+    assert second.stdout.splitlines()[1] == first.stdout.splitlines()[1]
+
+
+def test_an_unwritable_cache_compiles_in_memory_without_a_traceback(tmp_path: Path) -> None:
+    """Nowhere to cache: the package's __pycache__ is a file, HOME, XDG_CACHE_HOME and
+    EPICYCLE_KERNEL_DIR lie under a file, and no temporary folder can be made (it failed at import
+    with numba's "cannot cache function 'rhs'"): the functions compile in memory, the result is the
+    one of a cached run, nothing on stderr; and the CLI runs a simulation."""
+    root, pkg = package_copy(tmp_path)
+    (pkg / "__pycache__").write_text("not a folder")
+    (pkg / "kernel" / "__pycache__").write_text("not a folder")
+    (pkg / "simulation" / "__pycache__").write_text("not a folder")
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    nowhere = {"HOME": str(blocker / "home"), "XDG_CACHE_HOME": str(blocker / "xdg"),
+               "EPICYCLE_KERNEL_DIR": str(blocker / "k"), "TMPDIR": str(blocker / "tmp")}
+    prelude = f"import tempfile; tempfile.tempdir = {str(blocker / 'tmp')!r}\n"
+    res = run_py(LORENZ, root, nowhere, prelude)
+    assert res.returncode == 0 and res.stderr == "", res.stderr
+    reference = run_py(LORENZ, SRC.parent, {})
+    assert res.stdout.splitlines()[1] == reference.stdout.splitlines()[1]
+    mpl = tmp_path / "mpl"  # matplotlib's own configuration folder (not a kernel cache)
+    mpl.mkdir()
+    sim = subprocess.run([sys.executable, "-c", prelude + "import sys; from epicycle.cli import main; "
+                          "sys.exit(main(sys.argv[1:]))", "simulate", *SHORT, "--no-figures", "--json",
+                          "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, timeout=900, env=dict(ENV, PYTHONPATH=str(root), MPLCONFIGDIR=str(mpl), **nowhere),
+                         check=False, cwd=root)
+    assert sim.returncode == 0 and "Traceback" not in sim.stderr, sim.stderr[-3000:]
+
+
+def test_a_corrupt_cache_is_discarded_and_rebuilt(tmp_path: Path) -> None:
+    """Every numba index and data file of a cached run truncated or garbled (an internal error
+    before): the next run recompiles, gives the same result and rewrites valid entries; a generated
+    module whose text does not hash to its name (not UTF-8 even) is discarded, a sound one kept."""
+    root, pkg = package_copy(tmp_path)
+    env = {"HOME": str(tmp_path / "home"), "XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    first = run_py(LORENZ, root, env)
+    assert first.returncode == 0, first.stderr
+    files = list((pkg / "__pycache__").glob("testing.*.nb[ic]"))
+    assert files
+    for k, p in enumerate(files):
+        p.write_bytes(b"\x80\x04garbage" if k % 2 else p.read_bytes()[:7])
+    second = run_py(LORENZ, root, env)
+    assert second.returncode == 0 and second.stderr == "", second.stderr
+    assert second.stdout.splitlines()[1] == first.stdout.splitlines()[1]
+    third = run_py(LORENZ + "; import numba.core.caching as c", root, dict(env, NUMBA_DEBUG_CACHE="1"))
+    assert "index loaded" in third.stdout and "data loaded" in third.stdout  # rebuilt entries load again
+
+    import hashlib
+
+    from epicycle.kernel.cachedir import GENERATED_PREFIX, discard_corrupt
+
+    folder = tmp_path / "gen"
+    (folder / "__pycache__").mkdir(parents=True)
+    text = "x = 1\n"
+    sound = folder / f"{GENERATED_PREFIX}{hashlib.sha256(text.encode()).hexdigest()[:20]}.py"
+    sound.write_text(text)
+    bad = folder / f"{GENERATED_PREFIX}{'0' * 20}.py"
+    bad.write_bytes(b"\xff\xfe not the text")
+    (folder / "__pycache__" / f"{bad.stem}.rk4_chunks-259.py311.nbi").write_bytes(b"stale")
+    discard_corrupt(folder)
+    assert sound.exists() and not bad.exists() and list((folder / "__pycache__").iterdir()) == []

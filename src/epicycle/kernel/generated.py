@@ -28,12 +28,10 @@ set of a chunk stays in the first-level cache; the result is the same as lock-st
 from __future__ import annotations
 
 import functools
-import getpass
 import hashlib
 import importlib.util
 import os
 import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -292,19 +290,13 @@ def source(pat: Pattern, budget: int = BUDGET) -> str:
 # The on-disk cache of generated modules
 # ---------------------------------------------------------------------------------------------
 def cache_dir() -> Path:
-    """Where generated modules are kept: $EPICYCLE_KERNEL_DIR, else $XDG_CACHE_HOME/epicycle/kernels
-    (~/.cache/epicycle/kernels), else a per-user directory under the system's temporary directory."""
-    env = os.environ.get("EPICYCLE_KERNEL_DIR")
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "epicycle" / "kernels"
-    scratch = Path(tempfile.gettempdir()) / f"epicycle-kernels-{getpass.getuser()}"
-    for d in ([Path(env)] if env else []) + [base, scratch]:
-        try:
-            d.mkdir(parents=True, exist_ok=True)
-        except OSError:
-            continue
-        if os.access(d, os.W_OK):
-            return d
-    raise OSError("no writable directory for the generated kernels; set EPICYCLE_KERNEL_DIR")
+    """Where generated modules are kept: kernel/cachedir.py's private per-user directory
+    ($EPICYCLE_KERNEL_DIR, else $XDG_CACHE_HOME/epicycle/kernels, else one under the system's
+    temporary directory; owner and mode checked, made 0700; else one for this process alone), its
+    corrupt modules discarded."""
+    from .cachedir import generated_dir
+
+    return generated_dir()
 
 
 _LOADED: dict[str, ModuleType] = {}
