@@ -434,3 +434,36 @@ def test_a_corrupt_cache_is_discarded_and_rebuilt(tmp_path: Path) -> None:
     (folder / "__pycache__" / f"{bad.stem}.rk4_chunks-259.py311.nbi").write_bytes(b"stale")
     discard_corrupt(folder)
     assert sound.exists() and not bad.exists() and list((folder / "__pycache__").iterdir()) == []
+
+
+# ---- 3. no dead grid axes --------------------------------------------------------------------------
+
+@pytest.mark.parametrize(("first", "second", "key"), [
+    ("floating.all=1,0.8", "supports.r.floating=1,0.5", "supports.r.floating"),
+    ("meshes.*.backlash=1e-5,2e-5", "meshes.sp1.backlash=3e-5,4e-5", "meshes.sp1.backlash"),
+    ("operating.speed_rpm=1000,2000", None, "operating.speed_rpm"),
+])
+def test_two_axes_setting_one_key_are_refused_before_computing(tmp_path: Path, first: str, second: str | None,
+                                                               key: str) -> None:
+    """Two --grid axes that set one model key (overlapping globs, floating.all with a support's own
+    floating, an operating.speed_rpm axis beside the speed axis): one line naming both axes and the
+    key, exit 2, before any computing (no folder made); one of them was dead before, its values
+    labelling results it never changed."""
+    out = tmp_path / "sw"
+    axes = ["--grid", first] + (["--grid", second] if second else [])
+    res = run("sweep", "--preset", "simple-planetary", "--grid", "speed_rpm=1500,2500", *axes, "--record", "8",
+              "--no-lyapunov", "--out", out)
+    line = one_line_refusal(res, key, first.split("=")[0], (second or "speed_rpm").split("=")[0])
+    assert "overridden" in line
+    assert not out.exists()
+
+
+def test_two_axes_of_one_dimension_name_are_refused() -> None:
+    """Two axes whose keys map to one NetCDF dimension name (meshes.sp*.backlash and
+    meshes.sp?.backlash: meshes_sp__backlash): refused when the grid is made (it was an internal
+    error after every chunk was computed, and --resume could never finish)."""
+    from epicycle.errors import OptionsError
+
+    with pytest.raises(OptionsError, match=r"meshes\.sp\*\.backlash and --grid meshes\.sp\?\.backlash.*dimension"):
+        ep.SweepSpec(axes=(ep.Axis("speed_rpm", (1000.0,)), ep.Axis("meshes.sp*.backlash", (1e-5,)),
+                           ep.Axis("meshes.sp?.backlash", (2e-5,))))

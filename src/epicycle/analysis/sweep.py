@@ -18,7 +18,8 @@ from its own previous speed. The groups depend only on the grid, ``chunk`` and `
 is a pure function of its chunks (a resumed sweep computes a group whole and stores the chunks it
 lacks), so serial, parallel and cluster runs still give identical datasets.
 
-Sweep folders cannot be corrupted: the whole grid is checked (every value of every axis, the
+Sweep folders cannot be corrupted: the whole grid is checked (every value of every axis, no two
+axes setting one model key or named by one NetCDF dimension (``check_axes``, SweepSpec), the
 memory and the steps it needs, see ``estimate_sweep``) and the folder is known writable before
 anything is written; one sweep at a time holds the folder's lock (files.folder_lock), so two runs
 cannot write one folder; every chunk carries the sweep's identity (the manifest's id) and its
@@ -57,6 +58,7 @@ from ..files import LOCK_NAME, finished_results, folder_lock, output_folder, rea
 from ..limits import DASK_NO_WORKER_TIMEOUT_S, MAX_GRID_POINTS, MAX_SPEEDS, check_speeds_rpm
 from ..linalg import single_thread
 from ..model import GearSet, dumps, loads, parse_value
+from ..model.schema import addressed_paths
 from ..simulation import Estimate, SolverOptions
 from ..simulation.batch import warm_up
 from ..workers import WorkerPool
@@ -159,6 +161,12 @@ class SweepSpec:
             raise OptionsError("--grid: one axis must be speed_rpm (e.g. speed_rpm=500:6000:100)")
         if len(set(keys)) != len(keys):
             raise OptionsError(f"--grid: an axis is given twice ({', '.join(keys)})")
+        names: dict[str, str] = {}
+        for a in self.axes:
+            if a.name in names:
+                raise OptionsError(f"--grid {names[a.name]} and --grid {a.key}: both become the dimension "
+                                   f"{a.name!r} of sweep.nc; give one of them another spelling or drop it")
+            names[a.name] = a.key
         if not isinstance(self.chunk, int) or self.chunk < 1:
             raise OptionsError(f"chunk = {self.chunk!r}: a whole number >= 1")
         speed = self.axes[keys.index("speed_rpm")].values
@@ -207,6 +215,32 @@ class SweepSpec:
     def to_json(self) -> dict[str, Any]:
         return {"axes": [[a.key, list(a.values)] for a in self.axes], "point": asdict(self.point),
                 "mesh": self.mesh, "chunk": self.chunk}
+
+
+def axis_paths(gs: GearSet, axis: Axis) -> list[str]:
+    """The model keys an axis sets at each grid point (speed_rpm: operating.speed_rpm; floating.MEMBER:
+    the floating coefficient of each translational support of the member or group; another key:
+    what its glob matches)."""
+    if axis.key == "speed_rpm":
+        return ["operating.speed_rpm"]
+    if axis.key.startswith("floating."):
+        targets = set(gs.floating_targets(axis.key.split(".", 1)[1]))
+        return sorted(f"supports.{s.name}.floating" for s in gs.supports
+                      if s.body in targets and s.kind == "translational")
+    return addressed_paths(gs.to_dict(), axis.key)
+
+
+def check_axes(gs: GearSet, spec: SweepSpec) -> None:
+    """Refuse (OptionsError naming both) two axes that set one model key: one of them would be
+    overridden at every point (apply_point applies the other keys, then floating, then the speed), a
+    dead axis whose values the results would wrongly be labelled with."""
+    seen: dict[str, str] = {}
+    for axis in spec.axes:
+        for path in axis_paths(gs, axis):
+            if path in seen and seen[path] != axis.key:
+                raise OptionsError(f"--grid {seen[path]} and --grid {axis.key}: both set {path}, so one of "
+                                   "them would be overridden at every point; keep one")
+            seen[path] = axis.key
 
 
 def apply_point(gs: GearSet, assignment: dict[str, Any]) -> GearSet:
@@ -473,6 +507,7 @@ def estimate_sweep(gs: GearSet, spec: SweepSpec, solver: SolverOptions | None = 
         [bytes], the output size [bytes] and the RK4 steps.
     """
     solver = solver or SolverOptions()
+    check_axes(gs, spec)
     if spec.mesh is not None and spec.mesh not in [m.name for m in gs.meshes]:
         raise OptionsError(f"--mesh {spec.mesh!r}: not a mesh of {gs.name} ({', '.join(m.name for m in gs.meshes)})")
     speeds = np.asarray(spec.speed_axis.values, dtype=float)

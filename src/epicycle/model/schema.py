@@ -356,6 +356,25 @@ def set_path(data: dict[str, Any], key: str, value: Any) -> None:
         nodes = nxt
 
 
+def addressed_paths(data: dict[str, Any], key: str) -> list[str]:
+    """The concrete dotted keys that the override ``key`` (glob segments allowed) sets in ``data``,
+    matched as set_path matches them (an optional key not yet present: the key itself); [] when it
+    matches nothing (set_path then refuses it)."""
+    parts = key.split(".")
+    nodes: list[tuple[str, Any]] = [("", data)]
+    for depth, part in enumerate(parts):
+        nxt = []
+        for path, node in nodes:
+            if not isinstance(node, dict):
+                continue
+            matches = [k for k in node if fnmatch.fnmatchcase(k, part)]
+            if not matches and depth == len(parts) - 1 and not any(ch in part for ch in "*?["):
+                matches = [part]
+            nxt += [(f"{path}.{k}" if path else k, node.get(k)) for k in matches]
+        nodes = nxt
+    return sorted(path for path, _ in nodes)
+
+
 _OPTIONAL = {"phase_deg", "pressure_angle_deg", "flank", "balance", "circumferential_backlash", "base_radius",
              "young_modulus", "poisson_ratio", "density", *GEAR_DESIGN_FIELDS}
 
