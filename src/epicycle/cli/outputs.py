@@ -192,7 +192,8 @@ def write_outputs(out: Path, files: dict[str, Callable[[], bytes]]) -> list[Path
     """Write every file (name -> a function giving its bytes) into ``out`` as one set, under the
     folder's lock; with --force, the finished results of the earlier run that the new set does not
     replace are removed after it is written (no stale figure beside new results)."""
-    with folder_lock(out), staged(out) as outs:
+    lock = folder_lock(out) if out.is_dir() else contextlib.nullcontext()  # (the CLI holds it since out_folder)
+    with lock, staged(out) as outs:
         written = [outs.write(name, make) for name, make in files.items()]
     if _FORCE[0]:
         remove_stale(out, written)
