@@ -467,3 +467,74 @@ def test_two_axes_of_one_dimension_name_are_refused() -> None:
     with pytest.raises(OptionsError, match=r"meshes\.sp\*\.backlash and --grid meshes\.sp\?\.backlash.*dimension"):
         ep.SweepSpec(axes=(ep.Axis("speed_rpm", (1000.0,)), ep.Axis("meshes.sp*.backlash", (1e-5,)),
                            ep.Axis("meshes.sp?.backlash", (2e-5,))))
+
+
+# ---- 7. flags do what they say -------------------------------------------------------------------
+
+def test_no_lyapunov_is_never_turned_back_on(tmp_path: Path) -> None:
+    """--no-lyapunov with a record too short for the 0-1 test and without a period: no exponent is
+    computed (it was, silently, and its hidden run's divergence could discard the simulation);
+    the verdict is undetermined and says why; the same for a bifurcation point and the JSON."""
+    from epicycle.analysis.motion import motion
+    from epicycle.analysis.points import analyse_point
+
+    resp = ep.simulate(ep.preset("simple-planetary"), speed_rpm=2000.0,
+                       options=ep.SolverOptions(settle_periods=1, record_periods=8))
+    assert period_of(*_section(resp)) is None  # no period: the case that turned the exponent on
+    verdict = motion(resp, lyapunov=False)
+    assert verdict.lyapunov_per_s is None and verdict.cls == "undetermined" and verdict.reason
+    options = ep.PointOptions(record=8, settle=1, lyapunov=False, lanes=1)
+    point, _ = analyse_point(ep.preset("simple-planetary").with_speed(2000.0), None,
+                             options.solver(ep.SolverOptions()), options, "sp1")
+    assert point.motion.lyapunov_per_s is None
+    res = run("simulate", "--preset", "simple-planetary", "--speed", "2000", "--settle", "1", "--record", "8",
+              "--no-lyapunov", "--no-figures", "--json", "--out", tmp_path / "s")
+    assert res.returncode == 0, res.stderr
+    import json
+
+    mo = json.loads(res.stdout)["motion"]
+    assert mo["lyapunov_per_s"] is None and mo["class"] in ("undetermined", "period-1")
+
+
+def _section(resp):
+    from epicycle.analysis.motion import section
+
+    points, scale = section(resp)
+    return points, 1e-3, 32, scale
+
+
+@pytest.mark.parametrize("setting", ["bodies.s.mass=1e308", "meshes.sp1.stiffness=1e308", "operating.torques.s=1e300",
+                                     "bodies.s.inertia=1e-300"])
+@pytest.mark.parametrize("command", ["static", "modal"])
+def test_extreme_values_are_refused_in_one_line(command: str, setting: str) -> None:
+    """A mass, stiffness or torque far outside any gear set: one line naming the key and the range,
+    exit 2 (it was "internal error (LinAlgError)", or NaN results with numpy warnings on stderr)."""
+    res = run(command, "--preset", "simple-planetary", "--set", setting)
+    line = one_line_refusal(res, setting.split("=")[0], "1e+20")
+    assert "Warning" not in res.stderr and "internal error" not in line
+
+
+def test_numpy_warnings_never_reach_stderr() -> None:
+    """A numpy floating-point warning raised while a command runs (here planted in its model
+    building) is not printed: the CLI's stderr carries only its own lines."""
+    code = ("import numpy as np, epicycle.cli.model_cmds as m; orig = m.build_model\n"
+            "def noisy(args):\n    np.float64(1.0) / np.float64(0.0)\n    return orig(args)\n"
+            "m.build_model = noisy\nfrom epicycle.cli import main\n"
+            "raise SystemExit(main(['static', '--preset', 'simple-planetary']))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, env=ENV,
+                         check=False)
+    assert res.returncode == 0, res.stderr
+    assert "RuntimeWarning" not in res.stderr and "divide by zero" not in res.stderr, res.stderr
+
+
+def test_steps_help_states_the_rule_it_enforces() -> None:
+    """--steps help names each rule the run enforces: N >= 4, a multiple of the saved samples per mesh
+    period (16 for simulate, 8 for bifurcation and sweep), RK4's omega h <= 2.5; and a --steps that
+    breaks one is refused naming --steps."""
+    for command, samples in (("simulate", 16), ("bifurcation", 8), ("sweep", 8)):
+        text = " ".join(run(command, "--help").stdout.split())
+        assert f"N >= 4 and a multiple of {samples}" in text and "omega h <= 2.5" in text, command
+    res = run("simulate", "--preset", "simple-planetary", "--steps", "24", "--record", "2", "--settle", "1")
+    one_line_refusal(res, "--steps 24", "multiple of 16")
+    res = run("simulate", "--preset", "simple-planetary", "--steps", "16", "--record", "2", "--settle", "1")
+    one_line_refusal(res, "--steps 16", "RK4 needs at least")

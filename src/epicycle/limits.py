@@ -31,6 +31,11 @@ DEFAULT_SEGMENT = 16  # speeds per continued segment of a branch run on lanes
 MAX_GRID_POINTS = 1_000_000  # points of one sweep grid (all axes together)
 MAX_MODEL_FILE_BYTES = 16 * 2**20  # a model TOML file larger than this is refused unread
 MAX_TABLE_FILE_BYTES = 4 * 2**20  # a stiffness-table CSV larger than this is refused unread
+# Every number of a gear set (SI units) lies within these magnitudes: far beyond any gear (a mass of 1e20 kg, a
+# stiffness of 1e20 N/m), far inside double precision, so that products such as K / m or m omega^2 stay finite and
+# a refusal is one line naming the key, never an overflow inside an eigen-solve (issue 20: 1e308 gave LinAlgError)
+MODEL_MAGNITUDE_MAX = 1e20
+MODEL_POSITIVE_MIN = 1e-20  # a strictly positive value (a mass, a stiffness, a radius) is at least this
 MAX_TABLE_SAMPLES = 100_000  # samples of one stiffness-table CSV (written inline, they fit a model file)
 
 # -- sizes and durations of a run ---------------------------------------------------------------------

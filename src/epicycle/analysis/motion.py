@@ -23,10 +23,12 @@ from ..simulation.stroboscopic import BatchStroboscopicMap, StroboscopicMap
 from .classify import (
     Classification,
     LyapunovEstimate,
+    MotionClass,
     classify,
     largest_lyapunov,
     largest_lyapunovs,
     period_of,
+    unsettled,
     zero_one_test,
 )
 
@@ -157,8 +159,9 @@ def motion(
         The mesh whose Poincare points are classified (None: the first mesh).
     lyapunov : bool
         Also estimate the largest Lyapunov exponent (costs about twice n_renorm excitation periods
-        of simulation; default LYAPUNOV_DEFAULT, on); forced on when the record has no period and too
-        few points for the 0-1 test. Off, a motion is never chaotic (one vote only: "undetermined").
+        of simulation; default LYAPUNOV_DEFAULT, on). Off, it is never estimated: a motion is never
+        chaotic (one vote only: "undetermined"), and a record without a period too short for the
+        0-1 test is "undetermined" (no test can tell).
     n_renorm : int
         Renormalisations of the Lyapunov estimate, one per excitation period.
     rtol : float
@@ -180,8 +183,12 @@ def motion(
     if not (np.all(np.isfinite(points)) and np.all(np.isfinite(scale))):
         return classify(np.full_like(points, np.nan), None, None)  # undetermined: no verdict on NaN or inf
     k01 = zero_one_test(points[:, 0]) if len(points) >= ZERO_ONE_MIN_POINTS else None
-    if not lyapunov and k01 is None and period_of(points, rtol, scale=scale) is None:
-        lyapunov = True  # too few points for the 0-1 test and no period: only the exponent can tell
+    if not lyapunov and k01 is None and (period := period_of(points, rtol, scale=scale)) is None:
+        # no test can tell (issue 20: the exponent is never turned back on behind --no-lyapunov)
+        reason = unsettled(points, period, rtol, scale=scale) or (
+            "no period, and no test could be run: the record is too short for the 0-1 test (--record >= 100) "
+            "and the Lyapunov exponent is off (--no-lyapunov)")
+        return Classification(MotionClass.UNDETERMINED, None, None, None, True, reason)
     lam, tau = None, None
     if lyapunov:
         est = estimate or lyapunov_estimate(resp, solver or resp.run.solver, n_renorm, lanes)

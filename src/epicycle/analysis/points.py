@@ -50,7 +50,7 @@ from ..simulation.options import speed_grid_steps
 from ..workers import WorkerPool
 from .classify import Classification, LyapunovEstimate, period_of
 from .mesh_metrics import MeshMetrics
-from .motion import LYAPUNOV_DEFAULT, LYAPUNOV_PERIODS, ZERO_ONE_MIN_POINTS, lyapunov_estimates, motion, section
+from .motion import LYAPUNOV_DEFAULT, LYAPUNOV_PERIODS, lyapunov_estimates, motion, section
 from .response import Response, batch_responses, simulate
 from .results import Result
 
@@ -209,7 +209,7 @@ class PointReducer:
         """The lanes of a batch are reduced together (``reduce_batch``): their Lyapunov exponents run
         as lanes of one batch. Only when an exponent may be needed (otherwise the Responses of a
         batch are reduced one at a time, never held together)."""
-        return self.options.lanes > 1 and (self.options.lyapunov or self.options.record < ZERO_ONE_MIN_POINTS)
+        return self.options.lanes > 1 and self.options.lyapunov
 
     def reduce_batch(self, resps: Sequence[Response]) -> list[PointSummary]:
         """The summaries of the lanes of one batch, the exponents of those that need one computed
@@ -227,12 +227,9 @@ class PointReducer:
 
 
 def needs_lyapunov(resp: Response, mesh: str, options: PointOptions) -> bool:
-    """Whether analysis.motion.motion computes an exponent for this response under these options
-    (asked for, or too few points for the 0-1 test and no period)."""
-    if options.lyapunov:
-        return True
-    points, scale = section(resp, mesh)
-    return len(points) < ZERO_ONE_MIN_POINTS and period_of(points, options.rtol, scale=scale) is None
+    """Whether analysis.motion.motion computes an exponent for this response under these options:
+    only when asked for (never behind --no-lyapunov, issue 20)."""
+    return options.lyapunov
 
 
 def continuation(gearsets: Iterable[GearSet], solver: SolverOptions, reduce: Callable[[Response], R],

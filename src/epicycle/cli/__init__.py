@@ -23,6 +23,7 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from importlib import import_module
 from typing import Any, NoReturn
 
@@ -157,6 +158,8 @@ def main(argv: list[str] | None = None) -> int:
     from ..workers import keep_freed_memory
 
     matplotlib.use("Agg")  # figures are written to files, never shown: no display needed
+    if not os.environ.get("EPICYCLE_TRACEBACK"):  # a result that is not finite is refused or stated, by itself:
+        warnings.simplefilter("ignore")  # numpy's overflow / invalid-value warnings never reach stderr (issue 20)
     keep_freed_memory()  # the heavy jobs reuse their large arrays instead of faulting them in again
     if sys.stdout is None:  # started with stdout closed (>&-): every result would be lost
         _stderr("epicycle: error: standard output is closed; redirect it to a file or /dev/null")

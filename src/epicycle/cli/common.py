@@ -46,6 +46,14 @@ def _wrap(text: str) -> str:
     return "\n\n".join(textwrap.fill(part, width=_WIDTH) for part in text.split("\n\n"))
 
 
+def steps_help(samples: int) -> str:
+    """--steps help: the rule simulation.options.plan enforces, with the saved samples per mesh period."""
+    return (f"RK4 steps per mesh period, a whole number N >= 4 and a multiple of {samples} (the saved samples per "
+            "mesh period), with omega h <= 2.5 for the fastest mode (omega its angular frequency [rad/s], "
+            "h = mesh period / N: RK4's stability limit; a smaller N is refused naming the least allowed); default: "
+            f"omega h <= 0.5 and N >= 32, rounded up to a multiple of {samples}")
+
+
 def command(sub: argparse._SubParsersAction, name: str, *, help: str, examples: Sequence[str],
             description: str | None = None) -> argparse.ArgumentParser:
     """A sub-command's parser: ``help`` in the command list, ``description`` (default: ``help``)

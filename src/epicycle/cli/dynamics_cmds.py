@@ -33,6 +33,7 @@ from .common import (
     parse_speeds,
     print_json,
     speeds_help,
+    steps_help,
 )
 from .outputs import announce, flag_names, out_folder, progress_bar, write_outputs, write_sweep_maps
 
@@ -48,7 +49,7 @@ def _point_arguments(p: argparse.ArgumentParser) -> None:
                    help="mesh whose deflection is sectioned (default: the first, s1a1 for the paper's set)")
     add_lyapunov_argument(p)
     p.add_argument("--steps", type=count, default=None, metavar="N",
-                   help="RK4 steps per mesh period, N >= 4 (default: from the highest natural frequency)")
+                   help=steps_help(8))
     add_lanes_argument(p)
 
 

@@ -28,6 +28,7 @@ from .common import (
     detail,
     echo,
     print_json,
+    steps_help,
     write_stdout,
 )
 from .outputs import announce, flag_names, out_folder, progress_bar, write_simulation
@@ -81,7 +82,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", type=count, default=30, metavar="N",
                    help="record length in excitation periods, N >= 1 (one Poincare point each; default 30)")
     p.add_argument("--steps", type=count, default=None, metavar="N",
-                   help="RK4 steps per mesh period, N >= 4 (default: from the highest natural frequency)")
+                   help=steps_help(16))
     p.add_argument("--no-errors", action="store_true", help="leave the model's error terms out")
     p.add_argument("--no-figures", action="store_true", help="write the NetCDF file only")
     p.add_argument("--dense", type=count, default=8, metavar="N",

@@ -15,7 +15,7 @@ from typing import Literal, TypeGuard
 from ..errors import GeometryError, ModelError
 from ..gears.geometry import base_radius
 from ..gears.involute import GearGeometry
-from ..limits import BASE_RADIUS_RTOL, MAX_TE_HARMONIC, check_speed_rpm
+from ..limits import BASE_RADIUS_RTOL, MAX_TE_HARMONIC, MODEL_MAGNITUDE_MAX, MODEL_POSITIVE_MIN, check_speed_rpm
 from ..stiffness import STEEL, Material, StiffnessModel
 from ..stiffness.harmonic import Harmonic
 from ..stiffness.iso6336 import blank_factor as iso_blank_factor
@@ -46,16 +46,23 @@ def _finite(x: object) -> TypeGuard[float]:
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+_RANGE = (f"outside the range of any gear set: |value| <= {MODEL_MAGNITUDE_MAX:g} in SI units "
+          f"(a positive one >= {MODEL_POSITIVE_MIN:g})")
+
+
 def check_positive(key: str, value: object) -> None:
     check(_finite(value) and value > 0, key, value, "must be a finite number > 0")
+    check(MODEL_POSITIVE_MIN <= value <= MODEL_MAGNITUDE_MAX, key, value, _RANGE)  # type: ignore[operator]
 
 
 def check_nonneg(key: str, value: object) -> None:
     check(_finite(value) and value >= 0, key, value, "must be a finite number >= 0")
+    check(value <= MODEL_MAGNITUDE_MAX, key, value, _RANGE)  # type: ignore[operator]
 
 
 def check_number(key: str, value: object) -> None:
     check(_finite(value), key, value, "must be a finite number")
+    check(abs(value) <= MODEL_MAGNITUDE_MAX, key, value, _RANGE)  # type: ignore[arg-type]
 
 
 def check_name(key: str, value: object) -> None:

@@ -89,7 +89,7 @@ class SolverOptions:
         if self.steps_per_mesh_period is not None and self.steps_per_mesh_period % self.samples_per_mesh_period:
             raise OptionsError(
                 f"solver.steps_per_mesh_period = {self.steps_per_mesh_period}: must be a multiple of "
-                f"samples_per_mesh_period = {self.samples_per_mesh_period}"
+                f"{self.samples_per_mesh_period} (the saved samples per mesh period, samples_per_mesh_period)"
             )
 
 
