@@ -538,3 +538,57 @@ def test_steps_help_states_the_rule_it_enforces() -> None:
     one_line_refusal(res, "--steps 24", "multiple of 16")
     res = run("simulate", "--preset", "simple-planetary", "--steps", "16", "--record", "2", "--settle", "1")
     one_line_refusal(res, "--steps 16", "RK4 needs at least")
+
+
+# ---- 8. --over files are checked before computing ----------------------------------------------
+
+@pytest.fixture(scope="module")
+def diagram_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A small bifurcation.nc of simple-planetary (two speeds, up)."""
+    gs = ep.preset("simple-planetary")
+    res = ep.bifurcation(gs, [2000.0, 2100.0], direction="up",
+                         options=ep.PointOptions(record=8, settle=1, lyapunov=False, lanes=1))
+    path = tmp_path_factory.mktemp("over") / "bifurcation.nc"
+    res.to_netcdf(path)
+    return path
+
+
+def test_over_a_result_of_another_model_is_refused_before_computing(diagram_file: Path, tmp_path: Path) -> None:
+    """continue --over a bifurcation diagram of another model: the same name but other values
+    (--floating), or another set: refused in one line before the branch is computed (only the
+    name of a frequency response was compared, nothing of a diagram's); the same model is taken."""
+    base = ("continue", "--from", "2000", "--to", "2100", "--over", diagram_file)
+    res = run(*base, "--preset", "simple-planetary", "--floating", "all=0.8", "--out", tmp_path / "a")
+    one_line_refusal(res, "--over", "another 'simple-planetary' model")
+    res = run(*base, "--preset", "ravigneaux-paper", "--out", tmp_path / "b")
+    one_line_refusal(res, "--over", "'simple-planetary'", "'ravigneaux-paper'")
+    assert not (tmp_path / "a").exists() and not (tmp_path / "b").exists()
+    import argparse
+
+    from epicycle.cli import orbit_cmds
+
+    args = argparse.Namespace(over=str(diagram_file), parameter="speed")
+    diagram, response = orbit_cmds._over(args, ep.preset("simple-planetary"))
+    assert diagram is not None and response is None
+
+
+def test_over_a_file_lacking_a_variable_or_of_another_kind_is_refused(diagram_file: Path, tmp_path: Path) -> None:
+    """A diagram without lsc_max (it failed after the branch was computed), or without its model,
+    and a simulate result (another kind): one line naming what is wrong, exit 2, nothing computed."""
+    import xarray as xr
+
+    with xr.open_dataset(diagram_file, engine="h5netcdf") as ds:
+        full = ds.load()
+    cut = tmp_path / "cut.nc"
+    full.drop_vars("lsc_max").to_netcdf(cut, engine="h5netcdf")
+    anonymous = tmp_path / "anonymous.nc"
+    bare = full.copy()
+    del bare.attrs["model_toml"]
+    bare.to_netcdf(anonymous, engine="h5netcdf")
+    sim = tmp_path / "response.nc"
+    ep.simulate(ep.preset("simple-planetary"), options=ep.SolverOptions(settle_periods=1, record_periods=2)).to_netcdf(sim)
+    for path, words in ((cut, ("lsc_max",)), (anonymous, ("model_toml",)), (sim, ("not a dataset",))):
+        res = run("continue", "--preset", "simple-planetary", "--from", "2000", "--to", "2100", "--over", path,
+                  "--out", tmp_path / "o")
+        one_line_refusal(res, "--over", *words)
+    assert not (tmp_path / "o").exists()

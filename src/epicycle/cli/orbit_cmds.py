@@ -32,6 +32,7 @@ from ..analysis.orbits import (
 from ..analysis.response import FIGURE_BYTES
 from ..errors import EpicycleError, OptionsError
 from ..limits import check_speed_rpm
+from ..model import dumps, loads
 from ..plots.save import figure_bytes
 from ..simulation import Estimate
 from .common import add_model_arguments, build_model, command, count, detail, echo, parse_speeds, print_json, speeds_help
@@ -242,16 +243,44 @@ def _over(args: argparse.Namespace, gs) -> tuple[BifurcationResult | None, Frequ
                            "response frequency_response.nc)")
     try:
         ds = FrequencyResponseResult.from_netcdf(path).dataset  # any result's file: read, then told apart
-    except (OSError, ValueError):
+    except (OSError, ValueError, EpicycleError):
         raise OptionsError(f"--over {args.over}: not a dataset of epicycle bifurcation or response") from None
     if "dynamic_factor" in ds and "solver" in ds.attrs:
-        if ds.attrs.get("gear_set") != gs.name:
-            raise OptionsError(f"--over {args.over}: a frequency response of {ds.attrs.get('gear_set')!r}, "
-                               f"not of {gs.name!r}")
+        kind, needed = "frequency response", list(RESPONSE_VARIABLES)
+    elif "delta" in ds and "mesh" in ds.attrs:
+        kind, needed = "bifurcation diagram", list(DIAGRAM_VARIABLES)
+    else:
+        raise OptionsError(f"--over {args.over}: not a dataset of epicycle bifurcation or response")
+    missing = [v for v in needed + ["speed_rpm", "branch"] if v not in ds.variables]
+    if missing:
+        raise OptionsError(f"--over {args.over}: a {kind} without {', '.join(missing)} (a damaged or edited file); "
+                           "run it again")
+    _same_model(args.over, kind, ds, gs)
+    if kind == "frequency response":
         return None, FrequencyResponseResult(ds)
-    if "delta" in ds and "mesh" in ds.attrs:
-        return BifurcationResult(ds), None
-    raise OptionsError(f"--over {args.over}: not a dataset of epicycle bifurcation or response")
+    return BifurcationResult(ds), None
+
+
+DIAGRAM_VARIABLES = ("delta", "delta_rate", "lsc_max", "motion_class")  # what plot_over draws of a diagram
+# what a frequency response overlay draws (analysis.frequency_response.VARIABLES)
+RESPONSE_VARIABLES = ("dynamic_factor", "dte_rms_m", "dte_p2p_m", "contact_loss_fraction", "lsc_max")
+
+
+def _same_model(over: str, kind: str, ds, gs) -> None:
+    """Refuse a --over result of another model: the whole model compared (its TOML form, the speed aside:
+    the result spans speeds), not only its name."""
+    text = ds.attrs.get("model_toml")
+    if not isinstance(text, str):
+        raise OptionsError(f"--over {over}: a {kind} without its model (attribute model_toml); run it again")
+    try:
+        theirs = loads(text)
+    except EpicycleError as exc:
+        raise OptionsError(f"--over {over}: its model does not load ({exc})") from None
+    speed = gs.operating.speed_rpm
+    if dumps(theirs.with_speed(speed)) != dumps(gs.with_speed(speed)):
+        what = (f"of {theirs.name!r}, not of {gs.name!r}" if theirs.name != gs.name
+                else f"of another {gs.name!r} model (different values: --set, --floating or the model file)")
+        raise OptionsError(f"--over {over}: a {kind} {what}; run it for this model")
 
 
 def cmd_continue(args: argparse.Namespace) -> int:
