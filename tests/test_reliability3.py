@@ -592,3 +592,58 @@ def test_over_a_file_lacking_a_variable_or_of_another_kind_is_refused(diagram_fi
                   "--out", tmp_path / "o")
         one_line_refusal(res, "--over", *words)
     assert not (tmp_path / "o").exists()
+
+
+# ---- 9. LSC stays meaningful -------------------------------------------------------------------------
+
+def _forces_dataset(forces: np.ndarray, kinds: list[str]):
+    import xarray as xr
+
+    contact = np.sign(forces).astype(np.int8)  # 1 loaded flank, -1 back flank, 0 apart
+    return xr.Dataset({"mesh_force": (("time", "mesh"), forces), "contact": (("time", "mesh"), contact)},
+                      coords={"time": np.arange(len(forces)) * 1e-4, "mesh_kind": ("mesh", kinds)})
+
+
+def test_lsc_with_back_flank_contact_stays_between_1_and_n() -> None:
+    """Three sun-planet meshes, one on its back flank (-1990 N) while two drive with 1000 N: the
+    seed's N max F / sum F read 3 x 1000 / 10 = 300; on the flank carrying the net load (the back
+    flank counts zero) it is 3 x 1000 / 2000 = 1.5, and the back-flank share is stated. For random
+    forces of either sign 1 <= LSC <= N; all on the loaded flank, the seed's formula exactly; all
+    forces reversed (a reversed torque), the same LSC; no net load: undefined."""
+    from epicycle.analysis.load_sharing import load_sharing
+
+    kinds = ["sp", "sp", "sp", "rp", "rp", "rp"]
+    f = np.array([[1000.0, 1000.0, -1990.0, 900.0, 1100.0, 1000.0]])
+    stats = load_sharing(_forces_dataset(f, kinds)).statistics()
+    assert stats["sp"]["max"] == pytest.approx(1.5, rel=1e-12)
+    assert stats["rp"]["max"] == pytest.approx(3 * 1100.0 / 3000.0, rel=1e-12)
+    assert stats["sp"]["back_contact_fraction"] == pytest.approx(1 / 3, rel=1e-12)
+    rng = np.random.default_rng(7)
+    forces = rng.normal(300.0, 800.0, (2000, 6))
+    history = load_sharing(_forces_dataset(forces, kinds)).history.values
+    ok = np.isfinite(history)
+    assert ok.mean() > 0.99 and np.all(history[ok] >= 1.0 - 1e-12) and np.all(history[ok] <= 3.0 + 1e-12)
+    positive = np.abs(forces)
+    seed = 3 * positive[:, :3].max(axis=1) / positive[:, :3].sum(axis=1)
+    got = load_sharing(_forces_dataset(positive, kinds)).history.values[:, 0]
+    np.testing.assert_allclose(got, seed, rtol=1e-13)
+    reversed_ = load_sharing(_forces_dataset(-positive, kinds)).history.values[:, 0]
+    np.testing.assert_allclose(reversed_, seed, rtol=1e-13)
+    none = load_sharing(_forces_dataset(np.array([[500.0, -500.0, 0.0, 1.0, 1.0, 1.0]]), kinds)).statistics()
+    assert math.isnan(none["sp"]["max"]) and none["sp"]["undefined_fraction"] == 1.0
+
+
+def test_static_lsc_with_a_planet_on_its_back_flank(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The static LSC uses the same definition: mesh forces with one planet pushed onto its back flank
+    give 1 <= LSC <= N (the static result's forces replaced, the rest of the solution kept)."""
+    import dataclasses
+
+    st = ep.static_equilibrium(ep.preset("simple-planetary"))
+    kinds = np.array(st.model.meshes.kinds)
+    forces = np.array(st.mesh_forces, dtype=float)
+    sp = np.flatnonzero(kinds == kinds[0])
+    forces[sp[0]] = -0.99 * forces[sp[1:]].sum()
+    bent = dataclasses.replace(st, mesh_forces=forces)
+    lsc = bent.load_sharing()[str(kinds[0])]
+    assert 1.0 <= lsc <= len(sp)
+    assert lsc == pytest.approx(len(sp) * forces[sp[1:]].max() / forces[sp[1:]].sum(), rel=1e-12)

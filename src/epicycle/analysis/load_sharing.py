@@ -1,10 +1,15 @@
 """Load sharing (seed Eq. 13) and contact statistics per mesh type.
 
-    LSC_j(t) = N max_n F_jn(t) / sum_n F_jn(t)
+    LSC_j(t) = N max_n F+_jn(t) / sum_n F+_jn(t),   F+_jn = max(s_j F_jn, 0),  s_j = sign(sum_n F_jn)
 
-with F the elastic mesh force k g(delta) of Eq. 4 and N the number of meshes of type j.
-LSC = 1 is perfect sharing; N is one planet carrying everything. Samples where the meshes of a
-type carry no net load (sum F <= 0) have no LSC and are counted in ``undefined_fraction``.
+with F the elastic mesh force k g(delta) of Eq. 4 and N the number of meshes of type j. As in the
+seed while every mesh drives on its loaded flank (F > 0: F+ = F); with back-flank contact or a
+net load that changes sign (issue 20), on the flank that carries the type's net load at that
+instant: a mesh on the other flank, or apart, carries none of it and counts zero (a negative
+force in the sum made N max F / sum F reach 26 or 342,344 for three planets). So 1 <= LSC <= N
+always: 1 is perfect sharing, N one planet carrying everything. The share of time on the back
+flank is stated beside it (``back_contact_fraction``). Samples where the meshes of a type carry
+no net load (sum F = 0) have no LSC and are counted in ``undefined_fraction``.
 """
 
 from __future__ import annotations
@@ -13,6 +18,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
+
+
+def flank_lsc(forces: np.ndarray) -> np.ndarray:
+    """LSC of the meshes of one type (module docstring): forces (..., N) [N] -> (...) [-], NaN
+    where they carry no net load."""
+    f = np.asarray(forces, dtype=float)
+    side = np.sign(f.sum(axis=-1))
+    carried = np.maximum(side[..., None] * f, 0.0)
+    total = carried.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, f.shape[-1] * carried.max(axis=-1) / np.where(total > 0, total, 1.0), np.nan)
 
 
 @dataclass(frozen=True)
@@ -72,11 +88,7 @@ def load_sharing(ds: xr.Dataset) -> LoadSharing:
     hist, loss, back = [], {}, {}
     for kind in kinds:
         sel = ds.mesh_kind.values == kind
-        f = ds.mesh_force.values[:, sel]
-        total = f.sum(axis=1)
-        with np.errstate(invalid="ignore", divide="ignore"):
-            lsc = np.where(total > 0, f.shape[1] * f.max(axis=1) / np.where(total > 0, total, 1.0), np.nan)
-        hist.append(lsc)
+        hist.append(flank_lsc(ds.mesh_force.values[:, sel]))
         c = ds.contact.values[:, sel]
         loss[kind] = float(np.mean(c == 0))
         back[kind] = float(np.mean(c < 0))

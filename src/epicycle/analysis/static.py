@@ -40,6 +40,7 @@ from ..errors import SimulationError
 from ..linalg import modes, rigid_mask
 from ..model import GearSet
 from .conventions import describe, dof_units
+from .load_sharing import flank_lsc
 from .results import Result
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -123,13 +124,13 @@ class StaticResult(Result):
         return plot_static(self)
 
     def load_sharing(self) -> dict[str, float]:
-        """Static LSC of each mesh type, N max F / sum F (seed Eq. 13; NaN when its meshes carry no net load)."""
+        """Static LSC of each mesh type, N max F / sum F (seed Eq. 13) on the flank carrying the type's
+        net load (analysis.load_sharing.flank_lsc: a mesh on the other flank counts zero, so
+        1 <= LSC <= N; NaN when its meshes carry no net load)."""
         out = {}
         kinds = np.array(self.model.meshes.kinds)
         for kind in dict.fromkeys(self.model.meshes.kinds):
-            f = self.mesh_forces[kinds == kind]
-            total = float(f.sum())
-            out[kind] = f.size * float(f.max()) / total if total > 0 else float("nan")
+            out[kind] = float(flank_lsc(self.mesh_forces[kinds == kind]))
         return out
 
     def support_forces(self) -> dict[str, dict[str, float]]:
