@@ -647,3 +647,60 @@ def test_static_lsc_with_a_planet_on_its_back_flank(monkeypatch: pytest.MonkeyPa
     lsc = bent.load_sharing()[str(kinds[0])]
     assert 1.0 <= lsc <= len(sp)
     assert lsc == pytest.approx(len(sp) * forces[sp[1:]].max() / forces[sp[1:]].sum(), rel=1e-12)
+
+
+# ---- 10. API misuse: EpicycleError subclasses, one line -------------------------------------------
+
+def _one_line_refusal(call, kind=None):
+    from epicycle.errors import EpicycleError
+
+    with pytest.raises(kind or EpicycleError) as exc:
+        call()
+    assert "\n" not in str(exc.value) and str(exc.value)
+    return str(exc.value)
+
+
+def test_wrong_types_to_the_api_are_one_line_refusals() -> None:
+    """with_speed of a string, None, a list or NaN; simulate of a name instead of a gear set, options
+    as a dict (an empty dict was silently the defaults), a speed as text; bifurcation and sweep
+    options as dicts: EpicycleError subclasses in one line naming the argument (AttributeError,
+    TypeError or ValueError before). A NumPy integer speed is a number."""
+    from epicycle.errors import ModelError, OptionsError
+
+    gs = ep.preset("simple-planetary")
+    for bad in ("fast", None, [1000.0], float("nan"), True):
+        assert "speed_rpm" in _one_line_refusal(lambda b=bad: gs.with_speed(b), ModelError)
+    assert gs.with_speed(np.int64(2000)).operating.speed_rpm == 2000.0
+    assert "a GearSet, not a str" in _one_line_refusal(lambda: ep.simulate("simple-planetary"), OptionsError)
+    for options in ({"record_periods": 2}, {}):
+        assert "options" in _one_line_refusal(lambda o=options: ep.simulate(gs, options=o), OptionsError)
+    assert "speed_rpm" in _one_line_refusal(lambda: ep.simulate(gs, speed_rpm="2000"), OptionsError)
+    assert "initial_state" in _one_line_refusal(lambda: ep.simulate(gs, initial_state="zeros"), OptionsError)
+    assert "PointOptions" in _one_line_refusal(lambda: ep.bifurcation(gs, [1000.0], options={"record": 8}))
+    spec = ep.SweepSpec(axes=(ep.Axis("speed_rpm", (1000.0,)),))
+    assert "SweepSpec" in _one_line_refusal(lambda: ep.estimate_sweep(gs, {"axes": []}))
+    assert "SolverOptions" in _one_line_refusal(lambda: ep.estimate_sweep(gs, spec, {"steps": 8}))
+
+
+def test_from_netcdf_of_another_kind_or_a_truncated_file_is_refused(tmp_path: Path) -> None:
+    """from_netcdf on a file of another kind (a bifurcation diagram read as a response, a response as a
+    sweep), a truncated file, a text file, a folder: OptionsError in one line naming the file (a
+    KeyError, an AttributeError or an h5py error before)."""
+    from epicycle.errors import OptionsError
+
+    resp = ep.simulate(ep.preset("simple-planetary"), options=ep.SolverOptions(settle_periods=1, record_periods=2))
+    good = tmp_path / "response.nc"
+    resp.to_netcdf(good)
+    assert ep.Response.from_netcdf(good).dataset.sizes == resp.dataset.sizes
+    truncated = tmp_path / "truncated.nc"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    text = tmp_path / "notes.nc"
+    text.write_text("not netcdf\n")
+    modal = tmp_path / "modal.nc"
+    ep.modal(ep.preset("simple-planetary")).to_netcdf(modal)
+    for cls, path, word in ((ep.Response, truncated, "not a NetCDF file"), (ep.Response, text, "not a NetCDF file"),
+                            (ep.Response, tmp_path, "not a regular file"), (ep.Response, modal, "simulation response"),
+                            (ep.SweepResult, good, "sweep"), (ep.BifurcationResult, good, "bifurcation diagram"),
+                            (ep.FrequencyResponseResult, good, "frequency response")):
+        message = _one_line_refusal(lambda c=cls, p=path: c.from_netcdf(p), OptionsError)
+        assert word in message and str(path) in message, message

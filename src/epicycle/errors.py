@@ -20,6 +20,8 @@ key such as "p1\\n") are shown escaped, as in a repr.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 
@@ -114,3 +116,16 @@ def located(where: str, exc: EpicycleError) -> EpicycleError:
     """The same refusal with ``where`` (a speed, a grid point) in front of its message:
     "at 2000 r/min (sweep up): the run diverged ..."."""
     return reworded(exc, f"{where}: {exc}")
+
+
+def expect(value: object, kind: type, key: str, default: bool = True) -> Any:
+    """``value`` when it is a ``kind`` (None: ``kind()`` with ``default``); else an OptionsError in one line
+    naming ``key`` and what it is instead (API misuse: options given as a dict, a string for a gear set),
+    not an AttributeError deep inside."""
+    if value is None and default:
+        return kind()
+    if isinstance(value, kind):
+        return value
+    shown = repr(value)
+    shown = shown if len(shown) <= 60 else shown[:57] + "..."
+    raise OptionsError(f"{key} = {printable(shown)}: a {kind.__name__}, not a {type(value).__name__}")

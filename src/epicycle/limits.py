@@ -7,6 +7,7 @@ A value used by one function only stays next to it, with its reason.
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from pathlib import Path
 
@@ -79,11 +80,12 @@ def grows(real_part_per_s: float, frequencies_Hz: np.ndarray) -> bool:
 
 
 def _finite_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return _number(value) and math.isfinite(value)  # type: ignore[arg-type]
 
 
 def _number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """A real number: int, float or a NumPy scalar of either (not a bool)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def check_speed_rpm(value: object, key: str, *, positive: bool = False, model: bool = False) -> float:

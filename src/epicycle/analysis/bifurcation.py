@@ -23,7 +23,7 @@ import xarray as xr
 
 from .._version import __version__
 from ..assembly import assemble
-from ..errors import OptionsError
+from ..errors import OptionsError, expect
 from ..limits import check_speeds_rpm
 from ..model import GearSet, dumps
 from ..presets import paper_speed_scale
@@ -59,7 +59,7 @@ class BifurcationResult(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> BifurcationResult:
-        return cls(read_netcdf(path))
+        return cls(read_netcdf(path, "bifurcation diagram", ("delta", "motion_class", "speed_rpm", "branch"), ("mesh",)))
 
     @property
     def speeds_rpm(self) -> np.ndarray:
@@ -152,7 +152,7 @@ def estimate_bifurcation(gs: GearSet, speeds_rpm: Sequence[float] | np.ndarray, 
         The memory of the branches running at once [bytes], the dataset's size [bytes] and the RK4
         steps of every branch.
     """
-    options = options or PointOptions()
+    options = expect(options, PointOptions, "estimate_bifurcation: options")
     speeds = check_speeds_rpm(speeds_rpm, "speeds", positive=True)
     branches = 2 if direction == "both" else 1
     one = estimate_points(gs, speeds, options, solver or SolverOptions())
@@ -247,8 +247,8 @@ def bifurcations(
     list of BifurcationResult
         One diagram per gear set, in the order of ``systems``.
     """
-    options = options or PointOptions()
-    solver = solver or SolverOptions()
+    options = expect(options, PointOptions, "bifurcation: options")
+    solver = expect(solver, SolverOptions, "bifurcation: solver")
     if direction not in DIRECTIONS:
         raise OptionsError(f"direction = {direction!r}: one of {', '.join(DIRECTIONS)}")
     if not systems:

@@ -237,7 +237,7 @@ class FrequencyResponseResult(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> FrequencyResponseResult:
-        return cls(read_netcdf(path))
+        return cls(read_netcdf(path, "frequency response", ("dynamic_factor", "speed_rpm", "branch"), ("solver",)))
 
     @property
     def speeds_rpm(self) -> np.ndarray:

@@ -26,7 +26,8 @@ import xarray as xr
 
 from .._version import __version__
 from ..assembly import DOFS, Model, assemble, contact_state, dead_zone
-from ..errors import OptionsError, SimulationError
+from ..errors import OptionsError, SimulationError, expect
+from ..limits import check_speed_rpm
 from ..model import GearSet, dumps, loads
 from ..simulation import Estimate, Plan, SolverOptions, elastic_state, plan, run, run_estimate, tables
 from ..simulation.batch import run_lanes
@@ -276,7 +277,8 @@ class Response(Result):
     def from_netcdf(cls, path) -> Response:
         """A Response read back from ``to_netcdf``: the gear set rebuilt from the embedded TOML, so
         that every method works after a reload."""
-        ds = read_netcdf(path)
+        ds = read_netcdf(path, "simulation response", ("mesh_deflection", "displacement", "time"),
+                         ("model_toml", "final_state"))
         return cls(ds, loads(ds.attrs["model_toml"]), RunInfo.from_attrs(ds.attrs),
                    np.asarray(ds.attrs["final_state"], dtype=float))
 
@@ -335,8 +337,11 @@ def simulate(
     Response
         The recorded response.
     """
-    options = options or SolverOptions()
-    gs = system if speed_rpm is None else system.with_speed(speed_rpm)
+    system = expect(system, GearSet, "simulate: system", default=False)
+    options = expect(options, SolverOptions, "simulate: options")
+    if progress is not None and not callable(progress):
+        raise OptionsError(f"simulate: progress = {progress!r}: a function progress(done, total), or None")
+    gs = system if speed_rpm is None else system.with_speed(check_speed_rpm(speed_rpm, "speed_rpm", positive=True))
     model = assemble(gs)
     pl = plan(model, options)
     run_estimate(model, pl).check(f"a run at {gs.operating.speed_rpm:g} r/min",
@@ -346,7 +351,10 @@ def simulate(
         st = static_equilibrium(model, with_errors=options.with_errors, time=0.0)
         y0 = np.concatenate([st.q, np.zeros(model.n)])
     else:
-        y0 = np.asarray(initial_state, dtype=float)
+        try:
+            y0 = np.asarray(initial_state, dtype=float)
+        except (TypeError, ValueError):
+            raise OptionsError(f"initial_state: {type(initial_state).__name__}, not an array of numbers") from None
         if y0.shape != (2 * model.n,):
             raise OptionsError(f"initial_state: shape {y0.shape}, expected ({2 * model.n},)")
         y0 = elastic_state(model, y0)

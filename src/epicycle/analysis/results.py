@@ -19,10 +19,12 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 from typing import Any
 
 import xarray as xr
 
+from ..errors import OptionsError
 from ..files import write_atomic
 from .conventions import describe, upgrade
 
@@ -49,11 +51,30 @@ def write_netcdf(ds: xr.Dataset, path: str | os.PathLike[str]) -> None:
     write_atomic(path, netcdf_bytes(ds))
 
 
-def read_netcdf(path: str | os.PathLike[str]) -> xr.Dataset:
+def read_netcdf(path: str | os.PathLike[str], what: str | None = None, variables: tuple[str, ...] = (),
+                attributes: tuple[str, ...] = ()) -> xr.Dataset:
     """Read a whole dataset into memory (the file is closed on return), the names of a file written
-    before the CF conventions renamed to today's (conventions.upgrade)."""
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
-        return upgrade(ds.load())
+    before the CF conventions renamed to today's (conventions.upgrade). Refused (OptionsError, one
+    line naming the file) when it is not a regular file, not a NetCDF file that reads whole (a
+    truncated one), or, with ``what`` (the kind, e.g. "bifurcation diagram"), lacks one of the
+    ``variables`` or ``attributes`` that kind has (a file of another kind)."""
+    shown = f"{str(path)!r}"
+    try:
+        if not stat.S_ISREG(os.stat(path).st_mode):
+            raise OptionsError(f"{shown}: not a regular file")
+        with xr.open_dataset(path, engine="h5netcdf") as ds:
+            data = upgrade(ds.load())
+    except OptionsError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - h5py, h5netcdf and xarray raise many kinds for a bad file
+        text = str(exc).splitlines()[0][:200] if str(exc) else type(exc).__name__
+        reason = getattr(exc, "strerror", None) or text
+        raise OptionsError(f"{shown}: not a NetCDF file epicycle can read ({reason})") from None
+    if what is not None:
+        missing = [v for v in variables if v not in data.variables] + [a for a in attributes if a not in data.attrs]
+        if missing:
+            raise OptionsError(f"{shown}: not a {what} file of epicycle (it has no {', '.join(missing)})")
+    return data
 
 
 class Result:

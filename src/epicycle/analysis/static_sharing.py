@@ -93,7 +93,7 @@ class TorqueSharingResult(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> TorqueSharingResult:
-        return cls(read_netcdf(path))
+        return cls(read_netcdf(path, "load sharing against torque", ("case", "kind")))
 
     @property
     def cases(self) -> list[str]:

@@ -53,7 +53,7 @@ import xarray as xr
 
 from .._version import __version__
 from ..assembly import assemble
-from ..errors import EpicycleError, Interrupted, OptionsError, SimulationError, located, reworded
+from ..errors import EpicycleError, Interrupted, OptionsError, SimulationError, expect, located, reworded
 from ..files import LOCK_NAME, finished_results, folder_lock, output_folder, read_text, write_atomic
 from ..limits import DASK_NO_WORKER_TIMEOUT_S, MAX_GRID_POINTS, MAX_SPEEDS, check_speeds_rpm
 from ..linalg import single_thread
@@ -462,7 +462,7 @@ class SweepResult(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> SweepResult:
-        return cls(read_netcdf(path))
+        return cls(read_netcdf(path, "sweep", ("motion_class", "speed_rpm")))
 
     @property
     def other_dims(self) -> list[str]:
@@ -506,7 +506,9 @@ def estimate_sweep(gs: GearSet, spec: SweepSpec, solver: SolverOptions | None = 
         The memory of the chunks running at once or of the combined dataset, whichever is larger
         [bytes], the output size [bytes] and the RK4 steps.
     """
-    solver = solver or SolverOptions()
+    gs = expect(gs, GearSet, "estimate_sweep: gs", default=False)
+    spec = expect(spec, SweepSpec, "estimate_sweep: spec", default=False)
+    solver = expect(solver, SolverOptions, "estimate_sweep: solver")
     check_axes(gs, spec)
     if spec.mesh is not None and spec.mesh not in [m.name for m in gs.meshes]:
         raise OptionsError(f"--mesh {spec.mesh!r}: not a mesh of {gs.name} ({', '.join(m.name for m in gs.meshes)})")
@@ -567,7 +569,9 @@ def sweep(
     SweepResult
         The combined dataset.
     """
-    solver = solver or SolverOptions()
+    gs = expect(gs, GearSet, "sweep: gs", default=False)
+    spec = expect(spec, SweepSpec, "sweep: spec", default=False)
+    solver = expect(solver, SolverOptions, "sweep: solver")
     out = Path(out)
     estimate = estimate_sweep(gs, spec, solver, 1 if scheduler is not None else workers)
     estimate.check(f"the sweep of {math.prod(len(a.values) for a in spec.axes)} grid points",

@@ -241,10 +241,15 @@ def _over(args: argparse.Namespace, gs) -> tuple[BifurcationResult | None, Frequ
     if not path.is_file():
         raise OptionsError(f"--over {args.over}: no such file (epicycle bifurcation writes bifurcation.nc, epicycle "
                            "response frequency_response.nc)")
-    try:
-        ds = FrequencyResponseResult.from_netcdf(path).dataset  # any result's file: read, then told apart
-    except (OSError, ValueError, EpicycleError):
-        raise OptionsError(f"--over {args.over}: not a dataset of epicycle bifurcation or response") from None
+    ds = None
+    for kind_of in (FrequencyResponseResult, BifurcationResult):  # either kind's file: read, then told apart
+        try:
+            ds = kind_of.from_netcdf(path).dataset
+            break
+        except EpicycleError:
+            continue
+    if ds is None:
+        raise OptionsError(f"--over {args.over}: not a dataset of epicycle bifurcation or response")
     if "dynamic_factor" in ds and "solver" in ds.attrs:
         kind, needed = "frequency response", list(RESPONSE_VARIABLES)
     elif "delta" in ds and "mesh" in ds.attrs:

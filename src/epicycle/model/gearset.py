@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..errors import ModelError
+from ..limits import check_speed_rpm
 from . import schema
 from .design import RavigneauxDesign, SimpleDesign
 from .parts import Body, CentreOffset, Gear, Mesh, Operating, Options, Support, check, join_names, suggest
@@ -139,8 +140,10 @@ class GearSet:
         return dataclasses.replace(self, **changes)
 
     def with_speed(self, speed_rpm: float) -> GearSet:
-        """The same set at another input speed [r/min]."""
-        return self.replace(operating=dataclasses.replace(self.operating, speed_rpm=float(speed_rpm)))
+        """The same set at another input speed [r/min] (ModelError for anything but a number from 0 to
+        limits.MAX_SPEED_RPM)."""
+        speed = check_speed_rpm(speed_rpm, "with_speed: speed_rpm", model=True)
+        return self.replace(operating=dataclasses.replace(self.operating, speed_rpm=speed))
 
     def floating_targets(self, member: str) -> tuple[str, ...]:
         """Bodies whose supports a --floating MEMBER=W applies to.

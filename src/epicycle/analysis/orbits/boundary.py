@@ -370,7 +370,7 @@ class StabilityBoundary(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> StabilityBoundary:
-        ds = read_netcdf(path)
+        ds = read_netcdf(path, "stability boundary", ("damping_scale", "floating_all", "speed_rpm"))
         pts = []
         for w in ds.floating_all.values:
             for sp in ds.speed_rpm.values:

@@ -251,7 +251,8 @@ class ParametricChart(Result):
     @classmethod
     def from_netcdf(cls, path) -> ParametricChart:
         """The chart's grid and regions (tongue details beyond the dataset's are not kept)."""
-        ds = read_netcdf(path)
+        ds = read_netcdf(path, "parametric stability chart", ("fluctuation", "max_abs_multiplier", "region"),
+                         ("gear_set", "damping_scale", "tolerance"))
         sp = ds.speed_rpm.values
         nd = ds.get("mesh_frequency_nondim")
         return cls(str(ds.attrs["gear_set"]), sp, ds.fluctuation.values, ds.max_abs_multiplier.values,
