@@ -704,3 +704,63 @@ def test_from_netcdf_of_another_kind_or_a_truncated_file_is_refused(tmp_path: Pa
                             (ep.FrequencyResponseResult, good, "frequency response")):
         message = _one_line_refusal(lambda c=cls, p=path: c.from_netcdf(p), OptionsError)
         assert word in message and str(path) in message, message
+
+
+# ---- 6. model files read only what they should ----------------------------------------------------
+
+def _table_model(folder: Path, file: str) -> Path:
+    """simple-planetary with every mesh's stiffness a table read from ``file``."""
+    import tomli_w
+
+    data = ep.preset("simple-planetary").to_dict()
+    for m in data["meshes"].values():
+        m["stiffness"] = {"kind": "table", "file": file}
+        m["fluctuation"] = 0.0
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "set.toml"
+    path.write_text(tomli_w.dumps(data), encoding="utf-8")
+    return path
+
+
+def test_a_table_file_outside_the_model_folder_is_refused_unless_allowed(tmp_path: Path) -> None:
+    """A stiffness table named by an absolute path, by .. or through a symbolic link out of the
+    model file's folder: refused in one line naming the key and the flag that allows it; a CSV in a
+    subfolder is read; --allow-outside-files (load(..., allow_outside_files=True)) reads the others."""
+    from epicycle.errors import ModelError
+
+    outside = tmp_path / "k.csv"
+    outside.write_text("\n".join(["1e8"] * 8) + "\n")
+    models = tmp_path / "models"
+    (models / "data").mkdir(parents=True)
+    (models / "data" / "k.csv").write_text(outside.read_text())
+    (models / "link.csv").symlink_to(outside)
+    for name in (str(outside), "../k.csv", "link.csv"):
+        path = _table_model(models, name)
+        with pytest.raises(ModelError, match=r"stiffness\.file = .*outside the model file's folder") as exc:
+            ep.load(path)
+        assert "\n" not in str(exc.value)
+        assert ep.load(path, allow_outside_files=True).meshes[0].stiffness.values == (1e8,) * 8
+        res = run("show", str(path))
+        one_line_refusal(res, ".stiffness.file", "--allow-outside-files")
+        assert run("show", str(path), "--allow-outside-files").returncode == 0
+    assert ep.load(_table_model(models, "data/k.csv")).meshes[0].stiffness.values == (1e8,) * 8
+
+
+def test_an_error_never_echoes_a_file_that_is_not_a_table(tmp_path: Path) -> None:
+    """A model naming a file that is no table (a password file's lines): the refusal names the file
+    and the line, never its content; a table with one bad line still shows that field."""
+    from epicycle.errors import ModelError
+
+    secret = tmp_path / "models" / "shadow"
+    secret.parent.mkdir()
+    secret.write_text("root:$6$SECRETHASH:19000:0:99999:7:::\ndaemon:*:19000:0:99999:7:::\n")
+    with pytest.raises(ModelError) as exc:
+        ep.load(_table_model(tmp_path / "models", "shadow"))
+    assert "SECRETHASH" not in str(exc.value) and "daemon" not in str(exc.value) and "line 2" in str(exc.value)
+    res = run("show", str(tmp_path / "models" / "set.toml"))
+    line = one_line_refusal(res, "shadow", "not a stiffness table")
+    assert "daemon" not in line and "19000" not in line
+    bad = tmp_path / "models" / "bad.csv"
+    bad.write_text("1e8\n1e8\n1e8 oops\n")
+    with pytest.raises(ModelError, match=r"line 3: '1e8 oops' is not a number"):
+        ep.load(_table_model(tmp_path / "models", "bad.csv"))

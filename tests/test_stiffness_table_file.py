@@ -106,7 +106,8 @@ def test_the_toml_written_back_carries_the_samples_inline(tmp_path, elsewhere, c
 
 def test_a_relative_path_starts_from_the_toml_files_folder(tmp_path, elsewhere):
     """A CSV in a subfolder of the model's folder, loaded from another current folder; TOML text
-    (loads, no file) starts from the current folder; an absolute path is taken as it is."""
+    (loads, no file) starts from the current folder; an absolute path outside the model's folder is
+    refused unless allowed (issue 20), and then taken as it is."""
     folder = tmp_path / "models"
     (folder / "data").mkdir(parents=True)
     k = _samples()
@@ -115,7 +116,9 @@ def test_a_relative_path_starts_from_the_toml_files_folder(tmp_path, elsewhere):
     assert gs.meshes[0].stiffness.values == tuple((2 * k).tolist())
     text = _model(folder, "k.csv", name="text.toml").read_text(encoding="utf-8")
     assert ep.loads(text).meshes[0].stiffness.values == (1e8,) * 8  # elsewhere/k.csv
-    absolute = ep.load(_model(tmp_path / "other", str(folder / "data" / "k.csv")))
+    with pytest.raises(ep.ModelError, match=r"outside the model file's folder.*--allow-outside-files"):
+        ep.load(_model(tmp_path / "other", str(folder / "data" / "k.csv")))
+    absolute = ep.load(_model(tmp_path / "other", str(folder / "data" / "k.csv")), allow_outside_files=True)
     assert absolute == gs
 
 
@@ -133,7 +136,8 @@ def test_a_relative_path_starts_from_the_toml_files_folder(tmp_path, elsewhere):
         ("0, 1e9\n0.25, 2e9\n0.5, 1e9\n0.75, 2e9\n1, 3e9\n", r"line 5: k = 3e\+09 N/m at fraction 1 closes the cycle"),
         ("1e9\n2e9\n1e9, 2e9\n1e9\n", r"line 3: 2 columns where line 1 has 1$"),
         ("0, 1e9, 3\n", r"line 1: 3 columns; one \(k \[N/m\]\) or two"),
-        ("fraction, k\nu, k\n", r"line 2: 'u' is not a number$"),  # only the first line may be a header
+        ("fraction, k\nu, k\n", r"line 2, column 1: not a number, and no line of numbers before it"),  # one header;
+        # no number yet: maybe no table at all, nothing of the file echoed (issue 20)
     ],
 )
 def test_a_bad_csv_is_refused_with_its_file_and_line(content, message, tmp_path):

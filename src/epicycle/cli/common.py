@@ -110,6 +110,9 @@ def add_json_argument(p: argparse.ArgumentParser) -> None:
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", nargs="?", help="a model TOML file (instead of --preset; epicycle show --toml writes one)")
+    p.add_argument("--allow-outside-files", action="store_true",
+                   help="let the model file name stiffness-table files outside its own folder (an absolute path, "
+                        "..); refused otherwise")
     p.add_argument("--preset", default=None, metavar="NAME",
                    help=f"built-in gear set, one of: {', '.join(PRESETS)} (default {DEFAULT_PRESET}; "
                         "epicycle presets lists them with their --set parameters)")
@@ -170,7 +173,7 @@ def build_model(args: argparse.Namespace, apply_floating: bool = True) -> GearSe
         raise ModelError("give either a model TOML file or --preset, not both")
     overrides = [(k, parse_value(v)) for k, v in _pairs(args.overrides, "--set")]
     if args.model:
-        gs = load(args.model)
+        gs = load(args.model, allow_outside_files=getattr(args, "allow_outside_files", False))
         model_overrides = dict(overrides)
     else:
         name = args.preset or DEFAULT_PRESET

@@ -15,6 +15,7 @@ from typing import Any
 
 from ..errors import ModelError
 from ..limits import check_speed_rpm
+from ..stiffness.table import FileScope
 from . import schema
 from .design import RavigneauxDesign, SimpleDesign
 from .parts import Body, CentreOffset, Gear, Mesh, Operating, Options, Support, check, join_names, suggest
@@ -208,9 +209,10 @@ class GearSet:
         return cls.from_dict(design.to_dict())
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any], folder: str | os.PathLike[str] | None = None) -> GearSet:
+    def from_dict(cls, data: dict[str, Any], folder: str | os.PathLike[str] | FileScope | None = None) -> GearSet:
         """Build and validate a GearSet from the nested dict of its TOML form (model/schema.py); the
-        files it names (a stiffness table's CSV) are read relative to ``folder`` (None: the current one)."""
+        files it names (a stiffness table's CSV) are read relative to ``folder`` (None: the current one),
+        and only inside it unless ``folder`` is a stiffness.table.FileScope allowing more."""
         return cls(**schema.parse(data, folder))
 
     def to_dict(self) -> dict[str, Any]:

@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING, Any, get_args, get_type_hints
 from ..errors import ModelError
 from ..stiffness import StiffnessModel, model_for
 from ..stiffness.base import KINDS
+from ..stiffness.table import FileScope
 from ..supports import support_model
 from .parts import GEAR_DESIGN_FIELDS, Body, CentreOffset, Gear, Mesh, Operating, Options, Support, join_names, suggest
 
@@ -201,7 +202,7 @@ def _unknown(where: str, key: str, allowed: list[str]) -> ModelError:
     return ModelError(f"{where}{key}: unknown key{hint}; allowed: {', '.join(allowed)}")
 
 
-def _build(cls: type, where: str, data: Any, fixed: dict[str, Any], folder: str | os.PathLike[str] | None = None) -> Any:
+def _build(cls: type, where: str, data: Any, fixed: dict[str, Any], folder: str | os.PathLike[str] | FileScope | None = None) -> Any:
     if not isinstance(data, dict):
         raise ModelError(f"{where.rstrip('.')}: must be a table, got {data!r}")
     fields = _fields(cls)
@@ -227,7 +228,7 @@ def _build(cls: type, where: str, data: Any, fixed: dict[str, Any], folder: str 
 _INT64 = 2**63
 
 
-def _typed(key: str, value: Any, hint: Any, folder: str | os.PathLike[str] | None = None) -> Any:
+def _typed(key: str, value: Any, hint: Any, folder: str | os.PathLike[str] | FileScope | None = None) -> Any:
     """Check the TOML type against the field's annotation (ints are accepted for floats); a table
     where a StiffnessModel is allowed is built by its ``kind`` (stiffness/), with the files it
     names read relative to ``folder`` (None: the current folder)."""
@@ -269,7 +270,7 @@ def _typed(key: str, value: Any, hint: Any, folder: str | os.PathLike[str] | Non
     return value
 
 
-def parse(data: dict[str, Any], folder: str | os.PathLike[str] | None = None) -> dict[str, Any]:
+def parse(data: dict[str, Any], folder: str | os.PathLike[str] | FileScope | None = None) -> dict[str, Any]:
     """The validated keyword arguments of a GearSet from the nested dict of its TOML form
     (``GearSet.from_dict`` builds the set from them); files it names (a stiffness table's CSV)
     are read relative to ``folder`` (None: the current folder)."""

@@ -16,6 +16,7 @@ from ..errors import ModelError
 from ..files import read_text, write_atomic
 from ..limits import MAX_MODEL_FILE_BYTES
 from ..stiffness import model_for
+from ..stiffness.table import FileScope
 from .gearset import GearSet
 from .schema import key_doc, to_dict
 
@@ -97,7 +98,7 @@ def _commented(data: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def loads(text: str, folder: str | os.PathLike[str] | None = None) -> GearSet:
+def loads(text: str, folder: str | os.PathLike[str] | None = None, allow_outside_files: bool = False) -> GearSet:
     """A gear set from TOML text; syntax errors become one-line ModelErrors.
 
     Parameters
@@ -107,6 +108,8 @@ def loads(text: str, folder: str | os.PathLike[str] | None = None) -> GearSet:
     folder : str or os.PathLike, optional
         The folder that relative file paths in it (a stiffness table's ``file``) start from
         (None: the current folder).
+    allow_outside_files : bool
+        Also read files outside that folder (an absolute path, ``..``); refused otherwise.
 
     Returns
     -------
@@ -115,21 +118,23 @@ def loads(text: str, folder: str | os.PathLike[str] | None = None) -> GearSet:
     """
     try:
         data = tomllib.loads(text)
-        return GearSet.from_dict(data, folder)
+        return GearSet.from_dict(data, FileScope(None if folder is None else str(folder), allow_outside_files))
     except tomllib.TOMLDecodeError as exc:
         raise ModelError(f"TOML syntax: {exc}") from None
     except RecursionError:  # a model is a few tables deep; thousands of brackets are no model
         raise ModelError("TOML: arrays or tables nested too deeply") from None
 
 
-def load(path: str | os.PathLike[str]) -> GearSet:
+def load(path: str | os.PathLike[str], allow_outside_files: bool = False) -> GearSet:
     """Read a gear set from a TOML file.
 
     Parameters
     ----------
     path : str or os.PathLike
         A regular UTF-8 file of at most MAX_MODEL_FILE_BYTES; the files it names (a stiffness
-        table's CSV) are read relative to its folder.
+        table's CSV) are read relative to its folder, and only inside it.
+    allow_outside_files : bool
+        Also read files outside its folder (an absolute path, ``..``).
 
     Returns
     -------
@@ -137,7 +142,7 @@ def load(path: str | os.PathLike[str]) -> GearSet:
         The validated set (a bad key or value is a one-line ModelError).
     """
     text = read_text(path, "model file", MAX_MODEL_FILE_BYTES, error=ModelError)
-    return loads(text, folder=os.path.dirname(os.path.abspath(path)))
+    return loads(text, folder=os.path.dirname(os.path.abspath(path)), allow_outside_files=allow_outside_files)
 
 
 def save(gs: GearSet, path: str | os.PathLike[str]) -> None:

@@ -51,9 +51,10 @@ class StiffnessModel(ABC):
     FIELD_DOCS: ClassVar[dict[str, str]] = {}  # field -> "[unit] meaning", written as TOML comments
 
     @classmethod
-    def read_files(cls, data: dict[str, Any], key: str, folder: str | os.PathLike[str] | None) -> dict[str, Any]:
+    def read_files(cls, data: dict[str, Any], key: str, folder: str | os.PathLike[str] | Any | None) -> dict[str, Any]:
         """The model's TOML table ``data`` (without kind) with the files it names read in, paths
-        relative to ``folder`` (the TOML file's; None: the current folder). Default: no files.
+        relative to ``folder`` (the TOML file's, or a table.FileScope; None: the current folder),
+        only inside it unless the scope allows more. Default: no files.
         Override it when a parameter may come from a file (table.py)."""
         return data
 

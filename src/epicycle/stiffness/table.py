@@ -10,7 +10,10 @@ the interpolant (exact).
 The samples are given inline (``values``) or in a CSV file (``file``; ``Table.from_csv``), read
 when the model is loaded through ``files.read_text`` (a regular UTF-8 file of at most
 MAX_TABLE_FILE_BYTES), a path relative to the folder of the TOML file (``toml.load``; the current
-folder for TOML text) or absolute. The CSV: comma-separated, one sample a line, blank lines and
+folder for TOML text) and inside it: an absolute path, a ``..`` or a link out of the folder is
+refused unless allowed (``load(..., allow_outside_files=True)``, ``--allow-outside-files``; issue 20).
+A refusal shows a field of the file only once a line of numbers was read (a file that is no table,
+a password file, is never echoed). The CSV: comma-separated, one sample a line, blank lines and
 lines starting with # ignored, and a header line (the first, when none of its fields is a number)
 skipped. Either
 
@@ -64,7 +67,8 @@ class Table(StiffnessModel):
     kind: ClassVar[str] = "table"
     FIELD_DOCS: ClassVar[dict[str, str]] = {
         "values": "[N/m] stiffness at N >= 4 equal steps of one mesh cycle from the pitch point, linearly interpolated",
-        "file": "(file) instead of values: a CSV of one mesh cycle, relative to the TOML file's folder: one column "
+        "file": "(file) instead of values: a CSV of one mesh cycle, relative to the TOML file's folder and inside it "
+                "(elsewhere only with --allow-outside-files): one column "
                 "k [N/m] at N >= 4 equal steps from the pitch point, or two: cycle fraction i / N [-], k [N/m] "
                 "(docs/design.md, section 3); written back inline as values",
     }
@@ -77,8 +81,10 @@ class Table(StiffnessModel):
         return cls(values=read_csv(path, key), file=str(path))
 
     @classmethod
-    def read_files(cls, data: dict[str, Any], key: str, folder: str | os.PathLike[str] | None) -> dict[str, Any]:
-        """The TOML table with ``file`` read into ``values`` (relative to ``folder``, or the current one)."""
+    def read_files(cls, data: dict[str, Any], key: str, folder: str | os.PathLike[str] | FileScope | None) -> dict[str, Any]:
+        """The TOML table with ``file`` read into ``values`` (relative to ``folder``, or the current one);
+        a file outside that folder (an absolute path, a ``..``, a link out of it) is refused unless
+        ``folder`` is a FileScope that allows it."""
         if "file" not in data:
             return data
         if "values" in data:
@@ -86,9 +92,17 @@ class Table(StiffnessModel):
         name = data["file"]
         if not isinstance(name, str) or not name:
             raise ModelError(f"{key}.file = {name!r}: must be the path of a CSV file (a string)")
+        scope = folder if isinstance(folder, FileScope) else FileScope(None if folder is None else str(folder))
+        base = Path(scope.folder if scope.folder is not None else os.getcwd())
         path = Path(name)
         if not path.is_absolute():
-            path = Path(folder if folder is not None else os.getcwd()) / path
+            path = base / path
+        if not scope.outside:
+            real, inside = os.path.realpath(path), os.path.realpath(base)
+            if os.path.commonpath([real, inside]) != inside:
+                raise ModelError(f"{key}.file = {name!r}: outside the model file's folder {str(base)!r} (an absolute "
+                                 "path, .. or a link out of it); put the CSV beside the model, or allow it "
+                                 "(--allow-outside-files; load(..., allow_outside_files=True))")
         return {**data, "values": list(read_csv(path, f"{key}.file")), "file": str(path)}
 
     def to_dict(self) -> dict[str, Any]:
@@ -125,6 +139,16 @@ class Table(StiffnessModel):
         return float(2.0 * abs(c1) / v.mean())
 
 
+@dataclass(frozen=True)
+class FileScope:
+    """Where the files a model names may be read from: ``folder`` (None: the current one) and its
+    subfolders, or anywhere with ``outside`` (an explicit allowance: a model file must not make the
+    program read files beyond its folder, e.g. /etc/shadow as a "table")."""
+
+    folder: str | None
+    outside: bool = False
+
+
 def read_csv(path: str | os.PathLike[str], key: str) -> tuple[float, ...]:
     """The stiffness samples [N/m] of one mesh cycle in a CSV file (module docstring); a ModelError
     naming ``key``, the file and the line otherwise."""
@@ -143,8 +167,11 @@ def read_csv(path: str | os.PathLike[str], key: str) -> tuple[float, ...]:
             continue
         where = f"{shown} line {number}"
         values = []
-        for f, x in zip(fields, parsed, strict=True):
+        for column, (f, x) in enumerate(zip(fields, parsed, strict=True), start=1):
             if x is None or not math.isfinite(x):
+                if not rows:  # no line of numbers yet: maybe no table at all, so nothing of it is shown
+                    raise ModelError(f"{where}, column {column}: not a number, and no line of numbers before it "
+                                     "(not a stiffness table?)")
                 raise ModelError(f"{where}: {f!r} is not a {'finite ' if x is not None else ''}number")
             values.append(x)
         if len(values) not in (1, 2):
