@@ -229,18 +229,18 @@ def test_result_file_records_version_model_and_solver_and_matches_another_proces
 
 def test_simulate_without_lyapunov_on_a_short_record(tmp_path):
     """40 points are too few for the 0-1 test, and after a settle of 2 mesh periods (half the
-    slowest decay time) the strobe points still drift, so no period is found: --no-lyapunov is
-    then overridden (only the exponent can tell), and the exponent is the decay of that transient,
-    about the slowest decay rate of the linear model (266 1/s; measured -251 1/s: the fluctuating
-    stiffness shifts it), so the motion is not called chaotic."""
+    slowest decay time) the strobe points still drift, so no period is found: with --no-lyapunov
+    no test can tell, and the exponent is not turned back on (issue 20: it was, silently): the
+    motion is undetermined, never chaotic or quasi-periodic, and says why."""
     out = tmp_path / "out"
     r = run_epicycle("simulate", "--preset", "simple-planetary", "--settle", 2, "--record", 40, "--no-figures",
                      "--no-lyapunov", "--json", "--out", out)
     assert r.returncode == 0, r.stderr
     mc = json.loads(r.stdout)["motion"]
     rate = 1.0 / slowest_decay_time(assemble(preset("simple-planetary")))
-    assert mc["zero_one"] is None and mc["period"] is None and mc["class"] != "chaotic"
-    assert mc["lyapunov_per_s"] == pytest.approx(-rate, rel=0.1)
+    assert mc["zero_one"] is None and mc["period"] is None and mc["class"] == "undetermined"
+    assert mc["lyapunov_per_s"] is None and mc["reason"]
+    assert rate > 0
 
 
 # -- numerical failure -----------------------------------------------------------------------------------

@@ -15,8 +15,8 @@ regular files.
 * ``folder_lock(folder)``: an exclusive lock (flock) on FOLDER/.lock while a run writes there;
   the kernel releases it when the process ends, however it ends, so a stale lock cannot exist.
   The lock file is created exclusively, never opened through a symbolic link, and refused when it
-  is not a regular file of its own (a planted link would have its target truncated). Reentrant
-  within a process (the CLI holds it for a whole command, a sweep takes it again).
+  is not a regular file of its own (a planted link would have its target truncated). Lent within
+  a process with ``share`` (the CLI holds it for a whole command, a sweep takes it again).
 * ``check_target(path)``: every writer (write_atomic, atomic_path, staged sets) refuses a target
   that exists and is not a regular file (a device node, a FIFO, a socket, a folder, a symbolic
   link): a rename would replace that node, or the write go where a link points.
@@ -280,14 +280,17 @@ def _open_lock(folder: Path, key: str) -> int:
 
 
 @contextlib.contextmanager
-def folder_lock(folder: str | os.PathLike[str], key: str = "--out") -> Iterator[None]:
+def folder_lock(folder: str | os.PathLike[str], key: str = "--out", share: bool = False) -> Iterator[None]:
     """Hold an exclusive lock on FOLDER/.lock (the folder must exist); a second holder is refused
     at once with the holder's process id (OptionsError). POSIX flock: released by the kernel when
     the holder ends, so a crashed run leaves no stale lock (local file systems; NFS maps flock to
     its own locks). The holder removes the file before releasing it; a run that locked a file
-    unlinked meanwhile (its inode no longer the path's) opens the path again."""
+    unlinked meanwhile (its inode no longer the path's) opens the path again. ``share``: the lock is
+    lent to the later folder_lock calls of this process while held (the CLI holds its --out folder's
+    for a whole command, the sweep and the writers inside it take it again); without it a second
+    holder in the same process is refused as another process would be."""
     held = os.path.realpath(folder)
-    if held in _HELD:  # this process holds it already (the CLI holds it for the whole command): reentrant
+    if held in _HELD:  # lent by a holder of this process (the CLI's, for the whole command): reentrant
         _HELD[held] += 1
         try:
             yield
@@ -322,11 +325,12 @@ def folder_lock(folder: str | os.PathLike[str], key: str = "--out") -> Iterator[
         if os.name == "posix":
             os.ftruncate(fd, 0)
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
-        _HELD[held] = 1
+        if share:
+            _HELD[held] = 1
         try:
             yield
         finally:
-            del _HELD[held]
+            _HELD.pop(held, None)
             with contextlib.suppress(OSError):  # still ours (held): removed before it is released
                 if os.stat(p, follow_symlinks=False).st_ino == os.fstat(fd).st_ino:
                     os.unlink(p)

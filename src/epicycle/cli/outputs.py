@@ -106,7 +106,7 @@ def out_folder(path: str, estimate: Estimate | None = None, finished: bool = Tru
     if not _SESSION:
         _SESSION.append(contextlib.ExitStack())
     try:
-        _SESSION[0].enter_context(folder_lock(out))
+        _SESSION[0].enter_context(folder_lock(out, share=True))
     except EpicycleError:
         release()
         raise
