@@ -811,10 +811,12 @@ def test_a_very_stiff_set_is_solved_or_said_to_be_outside_the_numerical_range():
     sun = [j for j, k in enumerate(model.meshes.kinds) if k == "sp"]
     torque = sum(st.mesh_forces[j] * abs(model.meshes.arms[j, 0]) for j in sun)
     assert torque == pytest.approx(gs.operating.torques["s"], rel=1e-5)
-    for k in (1e20, 1e25):
-        for name in ("simple-planetary", "ravigneaux-paper"):
-            with pytest.raises(ep.AssemblyError, match="outside the numerical range"):
-                ep.static_equilibrium(ep.preset(name).with_overrides({"meshes.*.stiffness": k}))
+    for name in ("simple-planetary", "ravigneaux-paper"):
+        with pytest.raises(ep.AssemblyError, match="outside the numerical range"):
+            ep.static_equilibrium(ep.preset(name).with_overrides({"meshes.*.stiffness": 1e20}))
+        # beyond limits.MODEL_MAGNITUDE_MAX (issue 20) the value itself is refused, naming its key
+        with pytest.raises(ep.ModelError, match=r"stiffness = 1e\+25: outside the range of any gear set"):
+            ep.preset(name).with_overrides({"meshes.*.stiffness": 1e25})
 
 
 def test_advice_names_the_flags_a_user_can_change(cli, tmp_path):
