@@ -36,8 +36,8 @@ def test_simulate_saves_64_states_per_mesh_period_unless_told(cli, tmp_path):
             dt = np.diff(ds.time.values)
             np.testing.assert_allclose(dt, 1.0 / ds.attrs["mesh_frequency_Hz"] / want, rtol=1e-9)
     assert 1 - math.cos(math.pi / 64) < 1.3e-3 < 1 - math.cos(math.pi / 16)
-    err = _one_line(cli("simulate", *SHORT, "--steps", "96", "--samples", "5", "--out", tmp_path / "bad"))
-    assert err == "epicycle: error: --samples 5: must divide --steps 96\n"
+    err = _one_line(cli("simulate", *SHORT, "--steps", "96", "--samples", "128", "--out", tmp_path / "bad"))
+    assert err == "epicycle: error: --samples 128: at most --steps 96 (saved states per mesh period)\n"
     assert not (tmp_path / "bad").exists()
 
 

@@ -7,6 +7,7 @@ A value used by one function only stays next to it, with its reason.
 from __future__ import annotations
 
 import math
+import numbers
 import os
 from pathlib import Path
 
@@ -32,6 +33,11 @@ DEFAULT_SEGMENT = 16  # speeds per continued segment of a branch run on lanes
 MAX_GRID_POINTS = 1_000_000  # points of one sweep grid (all axes together)
 MAX_MODEL_FILE_BYTES = 16 * 2**20  # a model TOML file larger than this is refused unread
 MAX_TABLE_FILE_BYTES = 4 * 2**20  # a stiffness-table CSV larger than this is refused unread
+# Every number of a gear set (SI units) lies within these magnitudes: far beyond any gear (a mass of 1e20 kg, a
+# stiffness of 1e20 N/m), far inside double precision, so that products such as K / m or m omega^2 stay finite and
+# a refusal is one line naming the key, never an overflow inside an eigen-solve (issue 20: 1e308 gave LinAlgError)
+MODEL_MAGNITUDE_MAX = 1e20
+MODEL_POSITIVE_MIN = 1e-20  # a strictly positive value (a mass, a stiffness, a radius) is at least this
 MAX_TABLE_SAMPLES = 100_000  # samples of one stiffness-table CSV (written inline, they fit a model file)
 
 # -- sizes and durations of a run ---------------------------------------------------------------------
@@ -75,11 +81,12 @@ def grows(real_part_per_s: float, frequencies_Hz: np.ndarray) -> bool:
 
 
 def _finite_number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    return _number(value) and math.isfinite(value)  # type: ignore[arg-type]
 
 
 def _number(value: object) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
+    """A real number: int, float or a NumPy scalar of either (not a bool)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def check_speed_rpm(value: object, key: str, *, positive: bool = False, model: bool = False) -> float:

@@ -18,7 +18,8 @@ from its own previous speed. The groups depend only on the grid, ``chunk`` and `
 is a pure function of its chunks (a resumed sweep computes a group whole and stores the chunks it
 lacks), so serial, parallel and cluster runs still give identical datasets.
 
-Sweep folders cannot be corrupted: the whole grid is checked (every value of every axis, the
+Sweep folders cannot be corrupted: the whole grid is checked (every value of every axis, no two
+axes setting one model key or named by one NetCDF dimension (``check_axes``, SweepSpec), the
 memory and the steps it needs, see ``estimate_sweep``) and the folder is known writable before
 anything is written; one sweep at a time holds the folder's lock (files.folder_lock), so two runs
 cannot write one folder; every chunk carries the sweep's identity (the manifest's id) and its
@@ -52,11 +53,12 @@ import xarray as xr
 
 from .._version import __version__
 from ..assembly import assemble
-from ..errors import EpicycleError, Interrupted, OptionsError, SimulationError, located, reworded
-from ..files import LOCK_NAME, folder_lock, output_folder, read_text, write_atomic
+from ..errors import EpicycleError, Interrupted, OptionsError, SimulationError, expect, located, reworded
+from ..files import LOCK_NAME, finished_results, folder_lock, output_folder, read_text, write_atomic
 from ..limits import DASK_NO_WORKER_TIMEOUT_S, MAX_GRID_POINTS, MAX_SPEEDS, check_speeds_rpm
 from ..linalg import single_thread
 from ..model import GearSet, dumps, loads, parse_value
+from ..model.schema import addressed_paths
 from ..simulation import Estimate, SolverOptions
 from ..simulation.batch import warm_up
 from ..workers import WorkerPool
@@ -159,6 +161,12 @@ class SweepSpec:
             raise OptionsError("--grid: one axis must be speed_rpm (e.g. speed_rpm=500:6000:100)")
         if len(set(keys)) != len(keys):
             raise OptionsError(f"--grid: an axis is given twice ({', '.join(keys)})")
+        names: dict[str, str] = {}
+        for a in self.axes:
+            if a.name in names:
+                raise OptionsError(f"--grid {names[a.name]} and --grid {a.key}: both become the dimension "
+                                   f"{a.name!r} of sweep.nc; give one of them another spelling or drop it")
+            names[a.name] = a.key
         if not isinstance(self.chunk, int) or self.chunk < 1:
             raise OptionsError(f"chunk = {self.chunk!r}: a whole number >= 1")
         speed = self.axes[keys.index("speed_rpm")].values
@@ -207,6 +215,32 @@ class SweepSpec:
     def to_json(self) -> dict[str, Any]:
         return {"axes": [[a.key, list(a.values)] for a in self.axes], "point": asdict(self.point),
                 "mesh": self.mesh, "chunk": self.chunk}
+
+
+def axis_paths(gs: GearSet, axis: Axis) -> list[str]:
+    """The model keys an axis sets at each grid point (speed_rpm: operating.speed_rpm; floating.MEMBER:
+    the floating coefficient of each translational support of the member or group; another key:
+    what its glob matches)."""
+    if axis.key == "speed_rpm":
+        return ["operating.speed_rpm"]
+    if axis.key.startswith("floating."):
+        targets = set(gs.floating_targets(axis.key.split(".", 1)[1]))
+        return sorted(f"supports.{s.name}.floating" for s in gs.supports
+                      if s.body in targets and s.kind == "translational")
+    return addressed_paths(gs.to_dict(), axis.key)
+
+
+def check_axes(gs: GearSet, spec: SweepSpec) -> None:
+    """Refuse (OptionsError naming both) two axes that set one model key: one of them would be
+    overridden at every point (apply_point applies the other keys, then floating, then the speed), a
+    dead axis whose values the results would wrongly be labelled with."""
+    seen: dict[str, str] = {}
+    for axis in spec.axes:
+        for path in axis_paths(gs, axis):
+            if path in seen and seen[path] != axis.key:
+                raise OptionsError(f"--grid {seen[path]} and --grid {axis.key}: both set {path}, so one of "
+                                   "them would be overridden at every point; keep one")
+            seen[path] = axis.key
 
 
 def apply_point(gs: GearSet, assignment: dict[str, Any]) -> GearSet:
@@ -352,30 +386,58 @@ def _check_chunk(p: Path, spec: SweepSpec, sweep_id: str) -> int:
     return index
 
 
-def _prepare(out: Path, manifest: dict[str, Any], resume: bool, spec: SweepSpec) -> set[int]:
+def _prepare(out: Path, manifest: dict[str, Any], resume: bool, spec: SweepSpec, force: bool = False) -> set[int]:
     """Check the (locked) output folder and return the chunks already done. A folder holding a
-    sweep that stored no chunk yet holds nothing to lose: it is taken over."""
+    sweep that stored no chunk yet and no finished result holds nothing to lose: it is taken over.
+    Finished results (sweep.nc, maps; files.finished_results) without chunks, or another sweep's
+    chunks, are refused unless ``force``, which removes them (and this sweep's chunks without
+    ``resume``) before anything is computed."""
     mpath = out / MANIFEST
     entries = [e for e in out.iterdir() if e.name != LOCK_NAME and not e.name.endswith(".tmp")]
     chunk_files = _stored_chunks(out)
-    if entries:
+    if entries and force:
+        old_id = _manifest_id(out, mpath) if mpath.exists() else None
+        if not (resume and chunk_files and old_id == manifest["id"]):
+            _clear(out, chunk_files)
+            chunk_files = []
+    elif entries:
         if not mpath.exists():
-            raise OptionsError(f"--out {str(out)!r}: a non-empty folder that is not an epicycle sweep; refusing to write into it")
-        text = read_text(mpath, MANIFEST, 2**28)
-        try:
-            old = json.loads(text)
-        except json.JSONDecodeError:
-            raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it") from None
-        if not isinstance(old, dict):
-            raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it")
-        if chunk_files and old.get("id") != manifest["id"]:
-            raise OptionsError(f"--out {str(out)!r}: holds another sweep (different model, grid or settings); use a new folder")
+            raise OptionsError(f"--out {str(out)!r}: a non-empty folder that is not an epicycle sweep; refusing to "
+                               "write into it (--force replaces its results)")
+        old_id = _manifest_id(out, mpath)
+        if chunk_files and old_id != manifest["id"]:
+            raise OptionsError(f"--out {str(out)!r}: holds another sweep (different model, grid or settings); use a "
+                               "new folder (or --force to replace it)")
         if chunk_files and not resume:
             raise OptionsError(f"--out {str(out)!r}: holds this sweep already; add --resume to continue it")
+        results = [n for n in finished_results(out) if n != MANIFEST]
+        if not chunk_files and results:
+            raise OptionsError(f"--out {str(out)!r}: holds the finished results of a sweep without its chunks "
+                               f"({', '.join(results[:4])}); add --force to replace them, or use another folder")
     if not mpath.exists() or not chunk_files:  # the manifest first: a folder with chunks always says whose they are
         _write_manifest(out, manifest)
     (out / "chunks").mkdir(exist_ok=True)
     return {_check_chunk(p, spec, manifest["id"]) for p in chunk_files}
+
+
+def _manifest_id(out: Path, mpath: Path) -> Any:
+    text = read_text(mpath, MANIFEST, 2**28)
+    try:
+        old = json.loads(text)
+    except json.JSONDecodeError:
+        raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it") from None
+    if not isinstance(old, dict):
+        raise OptionsError(f"--out {str(out)!r}: {MANIFEST} is corrupt; refusing to overwrite it")
+    return old.get("id")
+
+
+def _clear(out: Path, chunk_files: list[Path]) -> None:
+    """--force: remove the finished results of the earlier run (files, not folders) and its chunks."""
+    for p in chunk_files:
+        p.unlink(missing_ok=True)
+    for name in finished_results(out):
+        if not name.endswith("/"):
+            (out / name).unlink(missing_ok=True)
 
 
 @dataclass(frozen=True)
@@ -400,7 +462,7 @@ class SweepResult(Result):
 
     @classmethod
     def from_netcdf(cls, path) -> SweepResult:
-        return cls(read_netcdf(path))
+        return cls(read_netcdf(path, "sweep", ("motion_class", "speed_rpm")))
 
     @property
     def other_dims(self) -> list[str]:
@@ -444,7 +506,10 @@ def estimate_sweep(gs: GearSet, spec: SweepSpec, solver: SolverOptions | None = 
         The memory of the chunks running at once or of the combined dataset, whichever is larger
         [bytes], the output size [bytes] and the RK4 steps.
     """
-    solver = solver or SolverOptions()
+    gs = expect(gs, GearSet, "estimate_sweep: gs", default=False)
+    spec = expect(spec, SweepSpec, "estimate_sweep: spec", default=False)
+    solver = expect(solver, SolverOptions, "estimate_sweep: solver")
+    check_axes(gs, spec)
     if spec.mesh is not None and spec.mesh not in [m.name for m in gs.meshes]:
         raise OptionsError(f"--mesh {spec.mesh!r}: not a mesh of {gs.name} ({', '.join(m.name for m in gs.meshes)})")
     speeds = np.asarray(spec.speed_axis.values, dtype=float)
@@ -470,6 +535,7 @@ def sweep(
     scheduler: str | None = None,
     resume: bool = False,
     progress: Callable[[int, int], None] | None = None,
+    force: bool = False,
 ) -> SweepResult:
     """Run a sweep and return the combined dataset, also written to OUT/sweep.nc.
 
@@ -494,13 +560,18 @@ def sweep(
         Keep the chunks already stored in ``out`` (checked to belong to this sweep) and run the rest.
     progress : callable, optional
         ``progress(done, total)``, called after each chunk.
+    force : bool
+        Replace what ``out`` holds of an earlier run (finished results without chunks, another
+        sweep's chunks, this sweep's chunks without ``resume``) instead of refusing it.
 
     Returns
     -------
     SweepResult
         The combined dataset.
     """
-    solver = solver or SolverOptions()
+    gs = expect(gs, GearSet, "sweep: gs", default=False)
+    spec = expect(spec, SweepSpec, "sweep: spec", default=False)
+    solver = expect(solver, SolverOptions, "sweep: solver")
     out = Path(out)
     estimate = estimate_sweep(gs, spec, solver, 1 if scheduler is not None else workers)
     estimate.check(f"the sweep of {math.prod(len(a.values) for a in spec.axes)} grid points",
@@ -511,7 +582,7 @@ def sweep(
     try:
         out.mkdir(parents=True, exist_ok=True)
         with folder_lock(out):
-            done = _prepare(out, manifest, resume, spec)
+            done = _prepare(out, manifest, resume, spec, force)
             _run(out, spec, manifest, done, workers, client, progress)
             return SweepResult(combine(out, spec))
     finally:

@@ -24,12 +24,14 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from importlib import import_module
 from typing import Any, NoReturn
 
 from .._version import __version__
 from ..errors import EpicycleError, Interrupted, printable
 from .common import NORMAL, add_verbosity_arguments, detail, set_verbosity, silence_stdout
+from .outputs import release, set_force
 
 COMMAND_MODULES = ("model_cmds", "design_cmds", "modal_cmds", "dynamics_cmds", "engineering_cmds", "tolerance_cmds", "orbit_cmds",
                    "reproduce_cmds")
@@ -119,6 +121,11 @@ def _complete(p: argparse.ArgumentParser) -> None:
             _complete(q)
     else:
         add_verbosity_arguments(p)
+        if any("--out" in a.option_strings for a in p._actions):
+            p.add_argument("--force", action="store_true",
+                           help="replace the finished results of an earlier run in --out (NetCDF files, figures, "
+                                "reports; those the new run does not write again are removed); without it such a "
+                                "folder is refused")
 
 
 def _on_sigterm(signum: int, frame: Any) -> None:
@@ -155,6 +162,7 @@ def _run(argv: list[str] | None) -> int:
                 args.help_of.print_help(sys.stderr)
             return 2
         set_verbosity(args.verbosity)
+        set_force(getattr(args, "force", False))
         t0 = time.perf_counter()
         rc = int(args.func(args) or 0)
         detail(f"{args.command}: done in {time.perf_counter() - t0:.2f} s, exit code {rc}")
@@ -193,6 +201,8 @@ def main(argv: list[str] | None = None) -> int:
     from ..workers import keep_freed_memory
 
     matplotlib.use("Agg")  # figures are written to files, never shown: no display needed
+    if not os.environ.get("EPICYCLE_TRACEBACK"):  # a result that is not finite is refused or stated, by itself:
+        warnings.simplefilter("ignore")  # numpy's overflow / invalid-value warnings never reach stderr (issue 20)
     keep_freed_memory()  # the heavy jobs reuse their large arrays instead of faulting them in again
     if sys.stdout is None:  # started with stdout closed (>&-): every result would be lost
         _stderr("epicycle: error: standard output is closed; redirect it to a file or /dev/null")
@@ -207,6 +217,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         rc = _run(argv)
     finally:
+        release()  # the --out folder's lock; a folder created for a run that wrote nothing is removed
         sys.unraisablehook = unraisable
         if handler is not None:
             signal.signal(signal.SIGTERM, handler)

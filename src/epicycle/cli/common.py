@@ -46,6 +46,16 @@ def _wrap(text: str) -> str:
     return "\n\n".join(textwrap.fill(part, width=_WIDTH) for part in text.split("\n\n"))
 
 
+def steps_help(samples: int) -> str:
+    """--steps help: the rule simulation.options.plan enforces (``samples``: the command's default
+    samples per mesh period, for the text)."""
+    return (f"RK4 steps per mesh period, a whole number N >= 4 and at least the samples saved per mesh period "
+            f"(--samples, default {samples}; the states are saved every d steps, d the largest divisor of N giving "
+            "at least those), with omega h <= 2.5 for the fastest mode (omega its angular frequency [rad/s], "
+            "h = mesh period / N: RK4's stability limit; a smaller N is refused naming the least allowed); default: "
+            "omega h <= 0.5 and N >= 32, rounded up to a multiple of 16, whatever --samples")
+
+
 def command(sub: argparse._SubParsersAction, name: str, *, help: str, examples: Sequence[str],
             description: str | None = None) -> argparse.ArgumentParser:
     """A sub-command's parser: ``help`` in the command list, ``description`` (default: ``help``)
@@ -102,6 +112,9 @@ def add_json_argument(p: argparse.ArgumentParser) -> None:
 
 def add_model_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("model", nargs="?", help="a model TOML file (instead of --preset; epicycle show --toml writes one)")
+    p.add_argument("--allow-outside-files", action="store_true",
+                   help="let the model file name stiffness-table files outside its own folder (an absolute path, "
+                        "..); refused otherwise")
     p.add_argument("--preset", default=None, metavar="NAME",
                    help=f"built-in gear set, one of: {', '.join(PRESETS)} (default {DEFAULT_PRESET}; "
                         "epicycle presets lists them with their --set parameters)")
@@ -162,7 +175,7 @@ def build_model(args: argparse.Namespace, apply_floating: bool = True) -> GearSe
         raise ModelError("give either a model TOML file or --preset, not both")
     overrides = [(k, parse_value(v)) for k, v in _pairs(args.overrides, "--set")]
     if args.model:
-        gs = load(args.model)
+        gs = load(args.model, allow_outside_files=getattr(args, "allow_outside_files", False))
         model_overrides = dict(overrides)
     else:
         name = args.preset or DEFAULT_PRESET
@@ -301,9 +314,10 @@ SMOOTH_SAMPLES = 64
 def add_samples_argument(p: argparse.ArgumentParser, steps: bool = True) -> None:
     tail = f"; with --steps, its largest divisor up to {SMOOTH_SAMPLES}" if steps else ""
     p.add_argument("--samples", type=count, default=None, metavar="N",
-                   help=f"saved states per mesh period, N >= 1; the RK4 steps per mesh period rise to a multiple of "
-                        f"N (default {SMOOTH_SAMPLES}: a polygon through them stays within 0.12 %% of a "
-                        f"mesh-frequency and 1.1 %% of a third-harmonic oscillation{tail})")
+                   help=f"saved states per mesh period, at least N >= 1 (every d-th RK4 step, d the largest divisor of "
+                        f"the steps giving N or more; the steps do not depend on N unless N exceeds them; default "
+                        f"{SMOOTH_SAMPLES}: a polygon through them stays within 0.12 %% of a mesh-frequency and 1.1 %% of "
+                        f"a third-harmonic oscillation{tail})")
 
 
 def samples_of(args: argparse.Namespace, steps: int | None = None) -> int:
@@ -311,8 +325,8 @@ def samples_of(args: argparse.Namespace, steps: int | None = None) -> int:
     if args.samples is not None:
         if args.samples < 1:
             raise OptionsError(f"--samples {args.samples}: a whole number >= 1 (saved states per mesh period)")
-        if steps is not None and steps % args.samples:
-            raise OptionsError(f"--samples {args.samples}: must divide --steps {steps}")
+        if steps is not None and steps < args.samples:
+            raise OptionsError(f"--samples {args.samples}: at most --steps {steps} (saved states per mesh period)")
         return int(args.samples)
     if steps is None or steps < 1:
         return SMOOTH_SAMPLES

@@ -33,8 +33,9 @@ from .common import (
     parse_speeds,
     print_json,
     speeds_help,
+    steps_help,
 )
-from .outputs import announce, flag_names, out_folder, progress_bar, refuse_locked, write_outputs, write_sweep_maps
+from .outputs import announce, flag_names, out_folder, progress_bar, write_outputs, write_sweep_maps
 
 
 def _point_arguments(p: argparse.ArgumentParser) -> None:
@@ -48,7 +49,7 @@ def _point_arguments(p: argparse.ArgumentParser) -> None:
                    help="mesh whose deflection is sectioned (default: the first, s1a1 for the paper's set)")
     add_lyapunov_argument(p)
     p.add_argument("--steps", type=count, default=None, metavar="N",
-                   help="RK4 steps per mesh period, N >= 4 (default: from the highest natural frequency)")
+                   help=steps_help(8))
     add_lanes_argument(p)
 
 
@@ -176,8 +177,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     est = dataclasses.replace(est, output_bytes=est.output_bytes + FIGURE_BYTES)
     est.check(f"the sweep of {int(np.prod([len(a.values) for a in axes]))} grid points",
               "use fewer grid points, fewer --workers, fewer --lanes, a shorter --record or higher speeds")
-    out = out_folder(args.out, est)
-    refuse_locked(out)
+    out = out_folder(args.out, est, finished=False)  # sweep() checks its own folder (chunks, --resume, --force)
     announce(est, "sweep")
     detail(f"sweep: {len(spec.chunks())} chunks of up to {args.chunk} speeds, "
            + (f"on the Dask scheduler {args.scheduler}" if args.scheduler else
@@ -185,7 +185,8 @@ def cmd_sweep(args: argparse.Namespace) -> int:
            + f", Lyapunov exponent {'on' if args.lyapunov else 'off'}")
     t0 = time.perf_counter()
     with flag_names(), progress_bar("sweep", lines=True, unit="chunks") as bar:
-        res = sweep(gs, spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=bar)
+        res = sweep(gs, spec, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume, progress=bar,
+                    force=args.force)
     elapsed = time.perf_counter() - t0
     written = [out / "sweep.nc"] + write_sweep_maps(res, out)
     outputs = [str(p) for p in written]
