@@ -19,6 +19,7 @@ from ..model import dumps
 from ..presets import PRESETS, preset, preset_parameters
 from ..simulation import SolverOptions
 from .common import (
+    SMOOTH_SAMPLES,
     add_json_argument,
     add_lyapunov_argument,
     add_model_arguments,
@@ -29,7 +30,6 @@ from .common import (
     detail,
     echo,
     print_json,
-    SMOOTH_SAMPLES,
     samples_of,
     steps_help,
     write_stdout,
