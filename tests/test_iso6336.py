@@ -19,7 +19,13 @@ from epicycle.stiffness.iso6336 import (
     virtual_teeth,
 )
 
+pytestmark = pytest.mark.physics  # fast: part of the subset tools/mutants.py runs
+
 N_PER_MM_UM = 1e9  # N/(mm um) in N/m^2
+# ISO 6336-1:2019, clause 9 (tooth stiffness parameters), method B: the constants C1 .. C9 of q' for the
+# theoretical single stiffness c'_th = 1 / q' of a solid spur pair on the ISO 53 basic rack [mm um / N],
+# typed here from the standard (not imported from the module under test)
+C1, C2, C3, C4, C5, C6, C7, C8, C9 = 0.04723, 0.15551, 0.25791, -0.00635, -0.11654, -0.00193, -0.24188, 0.00529, 0.00182
 
 
 def test_theoretical_single_stiffness_of_the_62_62_pair_by_hand():
@@ -131,3 +137,59 @@ def test_wave_period_levels_double_pair_share_and_mean(za, zb, internal, addendu
     fit = h.mean * (1 + h.fluctuation * np.cos(2 * np.pi * s + h.phase))
     assert np.mean((k - fit) * np.cos(2 * np.pi * s)) == pytest.approx(0.0, abs=1e-5 * cb)
     assert np.mean((k - fit) * np.sin(2 * np.pi * s)) == pytest.approx(0.0, abs=1e-5 * cb)
+
+
+def _q_prime(zn1: float, zn2: float, x1: float, x2: float) -> float:
+    """ISO 6336-1:2019 clause 9, method B: q' = C1 + C2 / z_n1 + C3 / z_n2 + C4 x1 + C5 x1 / z_n1 + C6 x2
+    + C7 x2 / z_n2 + C8 x1^2 + C9 x2^2 [mm um / N] (1 the pinion, z_n2 = inf for an internal gear)."""
+    return C1 + C2 / zn1 + C3 / zn2 + C4 * x1 + C5 * x1 / zn1 + C6 * x2 + C7 * x2 / zn2 + C8 * x1**2 + C9 * x2**2
+
+
+def test_profile_shifted_pair_against_the_standards_q_prime():
+    """z = 21 (pinion, x1 = 0.4) with z = 36 (x2 = 0.1), m = 2 mm, ISO 53 racks, given wheel first (gear_a):
+    q' = 0.04723 + 0.0074052 + 0.0071642 - 0.00254 - 0.0022198 - 0.000193 - 0.0006719 + 0.0008464 +
+    0.0000182 = 0.0570393 mm um/N, c'_th = 17.5318 N/(mm um) (16.1814 without the shifts: every shift term
+    counts), c' = 0.8 x 0.975 c'_th = 13.6748 N/(mm um); c_gamma_alpha b = c' (0.75 eps + 0.25) b. The
+    pinion is the gear with fewer teeth whichever is given first: swapping x1 and x2 is outside the
+    standard's x1 >= x2 and raises."""
+    q = _q_prime(21, 36, 0.4, 0.1)
+    assert q == pytest.approx(0.0570393, abs=5e-8)
+    assert theoretical_single_stiffness(21, 36, 0.4, 0.1) == pytest.approx(N_PER_MM_UM / q, rel=1e-12)
+    assert N_PER_MM_UM / q / N_PER_MM_UM == pytest.approx(17.5318, abs=5e-5)
+    assert 1.0 / _q_prime(21, 36, 0.0, 0.0) == pytest.approx(16.1814, abs=5e-5)
+    mesh = mesh_geometry(GearGeometry(36, 2e-3, profile_shift=0.1), GearGeometry(21, 2e-3, profile_shift=0.4))
+    wave = iso6336_wave(mesh, 0.02)
+    assert wave.single / N_PER_MM_UM == pytest.approx(0.8 * 0.975 / q, rel=1e-12)
+    assert wave.single / N_PER_MM_UM == pytest.approx(13.6748, abs=5e-5)
+    assert wave.mean == pytest.approx(0.8 * 0.975 / q * N_PER_MM_UM * (0.75 * mesh.contact_ratio + 0.25) * 0.02,
+                                      rel=1e-12)
+    # each profile-shift term on its own, against the formula (signs and the 1 / z_n factors)
+    for x1, x2 in [(0.5, 0.0), (0.0, -0.3), (0.8, 0.6), (0.3, -0.6)]:
+        assert theoretical_single_stiffness(20, 40, x1, x2) == pytest.approx(N_PER_MM_UM / _q_prime(20, 40, x1, x2),
+                                                                               rel=1e-12), (x1, x2)
+    # internal: z_n2 = infinity, the C3 and C7 terms vanish, C9 x2^2 stays
+    assert theoretical_single_stiffness(18, 84, 0.3, -0.2, internal=True) == pytest.approx(
+        N_PER_MM_UM / (C1 + C2 / 18 + C4 * 0.3 + C5 * 0.3 / 18 + C6 * -0.2 + C8 * 0.09 + C9 * 0.04), rel=1e-12)
+    with pytest.raises(EpicycleError, match="x1 >= x2"):
+        theoretical_single_stiffness(21, 36, 0.1, 0.4)
+
+
+@pytest.mark.parametrize(("alpha_deg", "c_b"), [(20.0, 0.9375), (25.0, 1.03125)])
+def test_pair_with_different_basic_racks_takes_the_mean_basic_rack_factor(alpha_deg, c_b):
+    """ISO 6336-1:2019 clause 9, method B: C_B = [1 + 0.5 (1.2 - h_fP / m_n)] [1 - 0.02 (20 deg - alpha_Pn)],
+    the mean of pinion's and wheel's when their basic racks differ. Pinion z = 30 cut by a rack of
+    h_fP = 1.4 m (C_B1 = 0.9 at 20 deg, 0.9 x 1.1 = 0.99 at 25 deg), wheel z = 45 by h_fP = 1.25 m
+    (0.975, 1.0725): C_B = 0.9375 and 1.03125, so c' = 0.8 C_B / q' (q' = C1 + C2 / 30 + C3 / 45), 1e-12;
+    the same with the two gears given the other way round (gear_a the wheel)."""
+    alpha = math.radians(alpha_deg)
+    cb1 = (1 + 0.5 * (1.2 - 1.4)) * (1 - 0.02 * (20.0 - alpha_deg))
+    cb2 = (1 + 0.5 * (1.2 - 1.25)) * (1 - 0.02 * (20.0 - alpha_deg))
+    assert 0.5 * (cb1 + cb2) == pytest.approx(c_b, rel=1e-12)
+    q = _q_prime(30, 45, 0.0, 0.0)
+    pinion = GearGeometry(30, 2e-3, pressure_angle=alpha, dedendum=1.4)
+    wheel = GearGeometry(45, 2e-3, pressure_angle=alpha)
+    for mesh in (mesh_geometry(pinion, wheel), mesh_geometry(wheel, pinion)):
+        wave = iso6336_wave(mesh, 0.02)
+        assert wave.single / N_PER_MM_UM == pytest.approx(0.8 * c_b / q, rel=1e-12)
+        assert wave.mean == pytest.approx(0.8 * c_b / q * N_PER_MM_UM * (0.75 * mesh.contact_ratio + 0.25) * 0.02,
+                                          rel=1e-12)

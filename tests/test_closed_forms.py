@@ -1,0 +1,182 @@
+"""The reported numbers of the newer capabilities against closed forms and hand computations (issue 27).
+
+Each test pins a value a user reads (a Poincare section point, the DTE RMS, the dynamic factor, the
+continued branch and its folds) by a value computed here without the code under test, with a stated
+tolerance far below the size of a plausible one-line bug (the bugs of issue 27 are named in each test):
+
+* the hyperplane section of a damped harmonic oscillator x = c + a exp(-sigma t) cos(w_d t + phi):
+  x' = 0 from below at w_d t* + phi = pi - atan(sigma / w_d) (mod 2 pi), where x = c - a (w_d / w)
+  exp(-sigma t*) (w^2 = sigma^2 + w_d^2);
+* the DTE of a deflection that is a pure harmonic about a known mean: mean m, RMS about it a / sqrt 2,
+  peak to peak 2 a, over whole periods sampled at whole fractions of the period;
+* the dynamic factor by its definition, K_v = max_t F(t) / F_static, with F_static = T_s / (N r_b,s)
+  from the torque balance of the sun (and of each planet, whose two meshes act on one base radius);
+* the continuation of a hardening Duffing resonance through both folds, the folds against the
+  solution of the extended system {y = P(y, omega), det(I - dP/dy) = 0} (a different method on the
+  same discrete map).
+
+All fast (the `physics` subset of tools/mutants.py).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.optimize import fsolve
+
+import epicycle as ep
+from epicycle import testing_orbits as to
+from epicycle.analysis.mesh_metrics import MeshMetrics
+from epicycle.analysis.orbits import ContinuationOptions, continue_orbit, shoot
+from epicycle.analysis.poincare import hyperplane
+from epicycle.model import from_dict, to_dict
+
+pytestmark = pytest.mark.physics
+
+SUN_TORQUE = 20.0  # N m of the light-load case below
+PLANETS = 3
+
+
+def _sun_base_radius() -> float:
+    """simple-planetary: module 2 mm, 30 teeth, 20 deg: r_b = 0.030 cos 20 deg [m]."""
+    return 0.5 * 2e-3 * 30 * math.cos(math.radians(20.0))
+
+
+# -- Poincare section in the hyperplane delta' = 0 ------------------------------------------------------------
+@pytest.mark.parametrize("samples", [16, 64, 400])
+def test_hyperplane_section_of_a_damped_oscillator_is_its_closed_form(samples):
+    """x'' + 2 zeta w x' + w^2 (x - c) = 0: x = c + a exp(-sigma t) cos(w_d t + phi), sigma = zeta w,
+    w_d = w sqrt(1 - zeta^2), recorded at `samples` per undamped period (h' = w h). The section's times
+    are t* = (pi - atan(sigma / w_d) + 2 pi k - phi) / w_d, its values c - a (w_d / w) exp(-sigma t*).
+    The linear interpolation of x' misses t* by about (x'' / 2 x') h^2 / 4 (measured 0.013 h'^2 / w) and
+    the cubic Hermite value at the crossing is then off by O(h^4) (measured 2e-3 a h'^4): bounds 0.03
+    h'^2 / w and 0.01 a h'^4 (1e-10 a at 400 samples). The weight s of the crossing taken from the wrong
+    end (1 - s) misses t* by up to h and the value by up to a h'^2 / 2 (measured 0.014 / w and 8e-5 a at
+    400 samples, 1e6 times the bound)."""
+    w, zeta, a, c, phi = 2 * math.pi * 50.0, 0.05, 3e-6, 20e-6, 0.3
+    sigma, wd = zeta * w, w * math.sqrt(1 - zeta**2)
+    h = 2 * math.pi / w / samples
+    t = np.arange(20 * samples) * h
+    theta = wd * t + phi
+    env = a * np.exp(-sigma * t)
+    x = c + env * np.cos(theta)
+    v = -env * (sigma * np.cos(theta) + wd * np.sin(theta))
+    ds = xr.Dataset({"mesh_deflection": (("time", "mesh"), x[:, None]),
+                     "mesh_deflection_rate": (("time", "mesh"), v[:, None])}, coords={"time": t, "mesh": ["m"]})
+    sec = hyperplane(SimpleNamespace(dataset=ds), "m")  # hyperplane reads only the record
+    beta = math.atan2(sigma, wd)
+    k0 = math.ceil((phi - math.pi + beta) / (2 * math.pi))
+    n = int(np.floor((wd * t[-1] + phi - math.pi + beta) / (2 * math.pi))) - k0 + 1  # crossings in the record
+    k = np.arange(sec.times.size) + k0
+    t_star = (math.pi - beta + 2 * math.pi * k - phi) / wd
+    x_star = c - a * (wd / w) * np.exp(-sigma * t_star)
+    hp = w * h
+    assert sec.times.size in (n, n - 1)  # the last one may fall after the last sample
+    assert sec.sampling == "hyperplane" and np.all(sec.points[:, 1] == 0.0)
+    assert np.max(np.abs(sec.times - t_star)) * w <= 0.03 * hp**2
+    assert np.max(np.abs(sec.points[:, 0] - x_star)) <= 0.01 * a * hp**4
+
+
+# -- DTE and the dynamic factor -------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def light():
+    """simple-planetary at 20 N m (0.5 um of static compression), 5 um backlash, a 3 um transmission error
+    at 5 x the mesh frequency: the teeth separate for about half of the time (tests/test_values.py's
+    rattling case); mesh damping only in contact, so the mean elastic force is not the static one."""
+    d = to_dict(ep.preset("simple-planetary"))
+    d["operating"]["torques"]["s"] = SUN_TORQUE
+    d["options"]["mesh_damping"] = "contact"
+    for m in d["meshes"].values():
+        m.update(te_amplitude=3e-6, te_harmonic=5, backlash=5e-6, phase_deg=0.0 if m["kind"] == "sp" else 180.0)
+    return from_dict(d)
+
+
+def test_static_reference_of_the_metrics_is_the_torque_balance(light):
+    """F_static = T_s / (N r_b,s) = 20 / (3 x 0.0281908) = 236.484 N on every mesh; delta_static =
+    F_static / k_m + b (k_m = 5e8 N/m, b = 5 um)."""
+    resp = ep.simulate(light, options=ep.SolverOptions(settle_periods=1, record_periods=1))
+    m = resp.metrics()
+    f_st = SUN_TORQUE / (PLANETS * _sun_base_radius())
+    assert f_st == pytest.approx(236.484, abs=5e-4)
+    np.testing.assert_allclose(m.static_force, f_st, rtol=1e-9)
+    np.testing.assert_allclose(m.static_deflection, f_st / 5e8 + 5e-6, rtol=1e-9)
+
+
+def test_dynamic_factor_with_contact_loss_is_its_definition(light):
+    """Through contact loss (teeth apart 40-66 % of the samples) K_v,j = max_t F_j(t) / F_static, with
+    F_static = T_s / (N r_b,s) by hand (test above), 1e-9 relative; and the mean of the record's force is
+    off F_static by more than 3 % on every mesh (a K_v over the mean force is off by as much)."""
+    resp = ep.simulate(light, options=ep.SolverOptions(record_periods=10))
+    ds = resp.dataset
+    f_st = SUN_TORQUE / (PLANETS * _sun_base_radius())
+    force = ds.mesh_force.values
+    apart = np.mean(ds.contact.values == 0, axis=0)
+    assert np.all(apart > 0.3)
+    assert np.all(np.abs(force.mean(axis=0) / f_st - 1.0) > 0.03)
+    m = resp.metrics()
+    np.testing.assert_allclose(m.dynamic_factor, force.max(axis=0) / f_st, rtol=1e-9)
+    for j, name in enumerate(m.meshes):
+        assert m.to_dict()[name]["dynamic_factor"] == pytest.approx(force[:, j].max() / f_st, rel=1e-9)
+
+
+def test_dte_of_a_pure_harmonic_deflection_about_a_known_mean(light):
+    """A record whose deflections are delta_j(t) = delta_static,j + m_j + a_j cos(2 pi i / S + psi_j) at
+    sample i (S = 16 per mesh period, whole periods, psi_j a whole number of samples): DTE mean m_j, RMS
+    about the mean a_j / sqrt 2, peak to peak 2 a_j (samples on both extremes), 1e-12 relative; m_j = a_j
+    and m_j = 3 a_j, so the RMS of the whole DTE, sqrt(m^2 + a^2 / 2), is 1.7 and 4.3 times the right value.
+    The static deflection by hand: F_static / k_m + b."""
+    resp = ep.simulate(light, options=ep.SolverOptions(settle_periods=1, record_periods=4, samples_per_mesh_period=16))
+    ds = resp.dataset
+    n_t, n_m = ds.mesh_deflection.shape
+    assert n_t % 16 == 0
+    f_st = SUN_TORQUE / (PLANETS * _sun_base_radius())
+    d_st = f_st / 5e8 + 5e-6
+    amp = 1e-6 * np.arange(1, n_m + 1)
+    mean = amp * np.where(np.arange(n_m) % 2 == 0, 1.0, 3.0)
+    shift = 2 * np.arange(n_m)  # samples
+    i = np.arange(n_t)[:, None]
+    delta = d_st + mean + amp * np.cos(2 * np.pi * (i + shift) / 16)
+    fake = dataclasses.replace(resp, dataset=ds.assign(mesh_deflection=(("time", "mesh"), delta)))
+    m = MeshMetrics.from_response(fake)
+    np.testing.assert_allclose(m.dte_mean, mean, rtol=1e-9)
+    np.testing.assert_allclose(m.dte_rms, amp / math.sqrt(2.0), rtol=1e-9)
+    np.testing.assert_allclose(m.dte_p2p, 2 * amp, rtol=1e-9)
+    out = m.to_dict()
+    for j, name in enumerate(m.meshes):
+        assert out[name]["dte_rms_m"] == pytest.approx(amp[j] / math.sqrt(2.0), rel=1e-9)
+
+
+# -- continuation through a fold ------------------------------------------------------------------------------------
+def test_continuation_passes_both_folds_of_a_hardening_duffing_resonance():
+    """x'' + 0.1 x' + x + 0.05 x^3 = 0.3 cos(omega t), continued in omega from 0.6 to 2 with steps
+    no shorter than 1e-3: the resonance bends right, so the branch turns back at the upper fold and
+    forward at the lower one, and reaches omega = 2 (stop "end"). The two folds equal the solutions
+    of the extended system {y = P(y, omega), det(I - dP/dy) = 0} (scipy's fsolve from the reported
+    point) to 1e-8 in omega (measured 6e-12), with a multiplier at +1 (1e-6). A corrector that holds
+    the parameter (natural-parameter continuation) has no solution past the fold: it stops there
+    ("step") unless its steps shrink towards zero."""
+    m = to.duffing(0.3, delta=0.1, alpha=1.0, beta=0.05, omega=0.6, parameter="omega")
+    orbit = shoot(m, m.evaluate(np.zeros(2), 0.6, 300, jacobian=False).image, 0.6)
+    branch = continue_orbit(m, orbit, 2.0, ContinuationOptions(step=0.02, max_step=0.05, min_step=1e-3))
+    assert branch.stop == "end" and branch.parameter[-1] == pytest.approx(2.0, abs=1e-12)
+    folds = [b for b in branch.bifurcations if b.type == "fold"]
+    assert len(folds) == 2 == len(branch.bifurcations)
+    turns = np.flatnonzero(np.diff(np.sign(np.diff(branch.parameter))) != 0)
+    assert turns.size == 2
+
+    def extended(u: np.ndarray) -> np.ndarray:
+        ev = m.evaluate(u[:2], float(u[2]), 1, jacobian=True)
+        return np.r_[ev.image - u[:2], np.linalg.det(np.eye(2) - ev.monodromy)]
+
+    for b in folds:
+        u = fsolve(extended, np.r_[b.state, b.parameter], xtol=1e-13)
+        assert np.max(np.abs(extended(u))) < 1e-12
+        assert b.parameter == pytest.approx(float(u[2]), abs=1e-8)
+        assert abs(b.multiplier - 1.0) < 1e-6
+    upper, lower = sorted(b.parameter for b in folds)[::-1]
+    assert upper == pytest.approx(1.1307282, abs=1e-6) and lower == pytest.approx(1.1159640, abs=1e-6)
