@@ -21,6 +21,8 @@ from epicycle.stiffness.energy import (
 )
 from epicycle.stiffness.iso6336 import iso6336_wave, theoretical_single_stiffness
 
+pytestmark = pytest.mark.physics  # fast: part of the subset tools/mutants.py runs
+
 DEG20 = math.radians(20.0)
 
 

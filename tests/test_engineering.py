@@ -69,6 +69,7 @@ def planetary(zs: int, zp: int, planets: int, speed: float = 3000.0) -> GearSet:
 
 
 # -- dynamic factor and DTE ------------------------------------------------------------------------
+@pytest.mark.physics
 @pytest.mark.parametrize("speed", [100.0, 3000.0])
 def test_dynamic_factor_is_one_without_fluctuation_and_errors(speed):
     gs = ep.preset("simple-planetary").with_overrides({"meshes.*.fluctuation": 0.0})
@@ -77,6 +78,7 @@ def test_dynamic_factor_is_one_without_fluctuation_and_errors(speed):
     assert np.all(m.dte_p2p < 1e-12 * m.static_deflection)  # the run stays on the static equilibrium
 
 
+@pytest.mark.physics
 def test_dynamic_factor_tends_to_one_at_low_speed():
     gs = ep.preset("simple-planetary")  # v = 0.2, planets in phase (30 / 3, 78 / 3 whole)
     excess = [float(np.max(ep.simulate(gs, s, options=ep.SolverOptions(record_periods=8)).metrics().dynamic_factor) - 1)
@@ -85,6 +87,7 @@ def test_dynamic_factor_tends_to_one_at_low_speed():
     assert excess[0] < 2e-4  # measured 1.0e-4 at 100 r/min, 1.2e-3 at 1000
 
 
+@pytest.mark.physics
 def test_frequency_response_json_and_sweeps():
     gs = ep.preset("simple-planetary")
     opts = ep.FrequencyResponseOptions(record=16, samples_per_mesh_period=16, resonances=False)
@@ -101,6 +104,7 @@ def test_frequency_response_json_and_sweeps():
 
 
 # -- spectra ---------------------------------------------------------------------------------------
+@pytest.mark.physics
 def test_dte_spectrum_lines_of_the_paper_set():
     r = ep.simulate(ep.preset("ravigneaux-paper"), 2401.0, options=ep.SolverOptions(record_periods=8))
     sp = r.dte_spectrum("s1a1")

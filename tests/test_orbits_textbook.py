@@ -81,6 +81,7 @@ def undamped_trace(delta: float, eps: float) -> float:
     return y[0] + y[3]
 
 
+@pytest.mark.physics
 def test_damped_mathieu_first_tongue() -> None:
     """x'' + 2 zeta x' + (delta + eps cos t) x = 0 is x = exp(-zeta t) u with u undamped at
     delta - zeta^2, so its edges are where the undamped trace is -2 cosh(2 pi zeta) (solved
@@ -142,6 +143,7 @@ def test_duffing_period_doubling_and_the_period_two_branch() -> None:
     assert min(np.max(np.abs(sim - c)) for c in cycle) < 1e-8
 
 
+@pytest.mark.physics
 def test_linear_time_periodic_multipliers_against_solve_ivp() -> None:
     """y' = (A0 + A1 cos t) y, a damped 2-freedom system with a periodic coupling stiffness and
     a gyroscopic term: the multipliers from the discrete map's monodromy against the eigenvalues
@@ -167,6 +169,7 @@ def test_linear_time_periodic_multipliers_against_solve_ivp() -> None:
     assert errors[1] < 2e-7
 
 
+@pytest.mark.physics
 def test_neutral_pair_is_removed_exactly() -> None:
     """Two masses with an internal spring and force, in skewed coordinates y = T w: the shift of
     both masses is a symmetry and the momentum an invariant (a neutral pair of multipliers at 1).
@@ -195,6 +198,7 @@ def mathieu_chart(zeta: float):
     return linear_chart(lambda d, e: (to.mathieu(d, e, zeta, steps=400), d), deltas, epss, ("delta", "eps"))
 
 
+@pytest.mark.physics
 def test_mathieu_stability_chart() -> None:
     """The Floquet chart of x'' + 2 zeta x' + (delta + eps cos t) x = 0 on a 57 x 8 grid
     (delta -0.2..1.2, eps 0.05..0.4). Undamped: a point is unstable exactly where the series of
@@ -229,6 +233,7 @@ def test_mathieu_stability_chart() -> None:
                 assert damped.unstable()[i, j] == (gap < 0), (chart.xs[j], eps)
 
 
+@pytest.mark.physics
 def test_hardening_duffing_folds_lie_in_the_jumps_of_the_sweeps() -> None:
     """x'' + 0.1 x' + x + 0.05 x^3 = 0.3 cos(omega t): the resonance bends to the right and the
     branch continued in omega from 0.6 to 2 turns back twice (folds, a multiplier through +1)

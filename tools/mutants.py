@@ -25,6 +25,9 @@ Usage (``make mutants`` runs the first, niced):
     python tools/mutants.py --audit         # the audit families only
     python tools/mutants.py --audit --all-failures   # and every test that kills each
     python tools/mutants.py --no-audit --every 3 --offset 1 --skip kernel/   # a third of the operator mutants
+    python tools/mutants.py --module analysis/orbits/ --every 4   # one module (or folder) of TARGETS, sampled
+
+The summary ends with the score of each file: killed / result-changing (run - EQUIVALENT) / run.
 
 A mutant of a compiled (numba) file runs with an empty numba cache, since numba keys the cache of
 a function on its own file only (rk4 inlines rhs: a stale rk4 would hide an rhs mutant); every
@@ -65,6 +68,30 @@ TARGETS: dict[str, list[str]] = {  # in the order they run: the kernel and the a
     "assembly/statics.py": ["balanced_torques", "solve_elastic", "static_displacement"],
     "kernel/pack.py": ["kernel_arrays"],
     "analysis/static.py": ["static_equilibrium"],
+    # the modules of the reported numbers (issue 27): sections, mesh metrics, spectra, both geometric stiffness
+    # models, the orbit machinery and the frequency response (kernel/ and simulation/histories.py: see README)
+    "analysis/poincare.py": ["stroboscopic", "hyperplane"],
+    "analysis/mesh_metrics.py": ["MeshMetrics.from_response", "MeshMetrics.kind_mean", "MeshMetrics.kind_max"],
+    "analysis/spectra.py": ["eccentricity_frequencies", "line_frequencies", "order_axis", "order_spectrum"],
+    "stiffness/iso6336.py": ["virtual_teeth", "theoretical_single_stiffness", "blank_factor", "basic_rack_factor",
+                             "single_stiffness", "mesh_stiffness", "IsoWave.__call__", "IsoWave.mean", "IsoWave.peak",
+                             "IsoWave.harmonic", "iso6336_wave", "_context_wave"],
+    "stiffness/energy.py": ["ToothProfile.contact", "_external_profile", "_internal_profile", "foundation_coefficients",
+                            "hertz_compliance", "ToothCompliance.total", "_cumulative", "beam_compliance",
+                            "tooth_compliance", "EnergyWave.__call__", "EnergyWave.harmonic", "EnergyWave.mean",
+                            "EnergyWave.peak", "energy_wave", "_context_wave"],
+    "analysis/orbits/shooting.py": ["rms", "bordered", "scaled_jacobian", "shoot"],
+    "analysis/orbits/floquet.py": ["scaled_neutral", "transverse_basis", "Floquet.max_abs", "Floquet.stable",
+                                   "Floquet.critical_type", "Floquet.exponents_per_s", "floquet", "_signed_min",
+                                   "test_functions", "outside_count"],
+    "analysis/orbits/continuation.py": ["_Problem.__init__", "_Problem.residual", "_Problem.derivatives",
+                                        "_Problem.matrix", "_Problem.norm", "_Problem.tangent", "_Problem.correct",
+                                        "_row", "_locate", "_run", "_scale", "continue_orbit",
+                                        "switch_period_doubling"],
+    "analysis/orbits/boundary.py": ["_dominant_outside", "_type_of", "boundary_point", "_result"],
+    "analysis/frequency_response.py": ["FrequencyResponseOptions.record_periods", "FrequencyResponseOptions.solver",
+                                       "FrequencyReducer.__call__", "_sharing", "_kind_values",
+                                       "FrequencyResponseResult.to_dict", "_dataset"],
 }
 
 # (family, file, [(old text, new text), ...]): each old text must occur exactly once in the file
@@ -319,9 +346,16 @@ def audit_mutants() -> list[Mutant]:
 
 
 # -- running --------------------------------------------------------------------------------------------------
+# run first (with -x the first failure ends a mutant's run): the fast files of the value tests, so that a mutant of
+# the modules they cover is killed in seconds; the order changes no verdict (every file of the subset runs otherwise)
+FIRST = ("tests/test_closed_forms.py", "tests/test_iso6336.py", "tests/test_energy_stiffness.py",
+         "tests/test_orbits_textbook.py")
+
+
 def physics_files(root: Path) -> list[str]:
-    return sorted(str(p.relative_to(root)) for p in (root / "tests").glob("test_*.py")
-                  if re.search(r"\bpytest\.mark\.physics\b", p.read_text(encoding="utf-8")))
+    found = sorted(str(p.relative_to(root)) for p in (root / "tests").glob("test_*.py")
+                   if re.search(r"\bpytest\.mark\.physics\b", p.read_text(encoding="utf-8")))
+    return [f for f in FIRST if f in found] + [f for f in found if f not in FIRST]
 
 
 def run_tests(work: Path, files: list[str], timeout: float | None, stop: bool = True,
@@ -356,18 +390,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--every", type=int, default=1, help="a sample: every N-th operator-level mutant of each file "
                                                          "(a documented subset when the full run is too long)")
     ap.add_argument("--offset", type=int, default=0, help="with --every: start the sample at this mutant of each file")
+    ap.add_argument("--module", action="append", default=[], help="only the TARGETS files (and their audit "
+                                                                   "families) whose path contains this text (repeatable)")
     ap.add_argument("--all-failures", action="store_true", help="run every test of the subset (no -x) and name "
                                                                  "every test that kills each mutant")
     args = ap.parse_args(argv)
 
-    mutants = [] if args.no_audit else audit_mutants()
+    def chosen(file: str) -> bool:
+        return not args.module or any(text in file for text in args.module)
+
+    mutants = [] if args.no_audit else [m for m in audit_mutants() if chosen(m.file)]
     if not args.audit:
         every: list[Mutant] = []
         for file, functions in TARGETS.items():
+            if not chosen(file):
+                continue
             ops = operator_mutants(file, functions)
             every += ops
             mutants += ops[args.offset :: max(1, args.every)]
-        stale = sorted(set(EQUIVALENT) - {m.key for m in every})  # against all of them, not the sample
+        stale = sorted(key for key in set(EQUIVALENT) - {m.key for m in every}  # against all of them, not the sample
+                       if chosen(key.split(":")[0]))
         if stale:
             print(f"warning: {len(stale)} keys of EQUIVALENT match no mutant (code moved or changed): {stale}")
     if args.only:
@@ -425,6 +467,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\n{len(mutants)} mutants in {time.perf_counter() - t_start:.0f} s: {killed} killed, "
               f"{len(live)} survived, {len(equivalent)} survived that cannot change a result (EQUIVALENT); "
               f"score {killed / max(scored, 1):.1%} ({killed} / {scored})")
+        print("per file: killed / result-changing (run - EQUIVALENT) / run")
+        for file in dict.fromkeys(m.file for m in mutants):
+            run_f = [m for m in mutants if m.file == file]
+            eq_f = sum(m.key in EQUIVALENT for m in equivalent if m.file == file)
+            live_f = sum(m.file == file for m in live)
+            print(f"  {file}: {len(run_f) - eq_f - live_f} / {len(run_f) - eq_f} / {len(run_f)}")
         for m in live:
             line = (ROOT / PACKAGE / m.file).read_text(encoding="utf-8").splitlines()[m.line - 1].strip()
             print(f"  survived  {m.key}\n            {m.file}:{m.line}: {line}")
