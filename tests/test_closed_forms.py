@@ -180,3 +180,36 @@ def test_continuation_passes_both_folds_of_a_hardening_duffing_resonance():
         assert abs(b.multiplier - 1.0) < 1e-6
     upper, lower = sorted(b.parameter for b in folds)[::-1]
     assert upper == pytest.approx(1.1307282, abs=1e-6) and lower == pytest.approx(1.1159640, abs=1e-6)
+
+
+# -- the response --json keys ---------------------------------------------------------------------------------
+def test_response_json_keys_against_the_record_by_hand():
+    """`response --json` (FrequencyResponseResult.to_dict) at 3000 r/min of simple-planetary at 20 N m with
+    a 20 um transmission error at the mesh frequency: a period-1 response with the teeth apart 44 % (sun
+    meshes) and 88 % (ring meshes) of the time. Per mesh type, against the same run recorded by `simulate`
+    (the first point of the up sweep starts from the static equilibrium as simulate does) and evaluated
+    here: dynamic_factor = mean over the planets of max_t F / F_static, F_static = T_s / (N r_b,s) by hand;
+    dte_rms_m = mean over the planets of numpy's standard deviation of delta (the RMS about the mean);
+    contact_loss = the share of (time, mesh) samples with contact state 0. 1e-9 relative (the sweep's
+    batched kernel and simulate's agree to round-off on a stable orbit)."""
+    d = to_dict(ep.preset("simple-planetary"))
+    d["operating"]["torques"]["s"] = SUN_TORQUE
+    for m in d["meshes"].values():
+        m.update(te_amplitude=2e-5, te_harmonic=1)
+    gs = from_dict(d)
+    opts = ep.FrequencyResponseOptions(record=16, samples_per_mesh_period=16, resonances=False)
+    out = ep.frequency_response(gs, [3000.0], options=opts).to_dict()
+    assert set(out) == {"speed_rpm", "dynamic_factor", "dte_rms_m", "contact_loss"}
+    ds = ep.simulate(gs, 3000.0, options=opts.solver(ep.SolverOptions(), 1)).dataset
+    kinds = ds.mesh_kind.values
+    f_st = SUN_TORQUE / (PLANETS * _sun_base_radius())
+    force, delta, apart = ds.mesh_force.values, ds.mesh_deflection.values, ds.contact.values == 0
+    for kind, loss in (("sp", 0.4375), ("rp", 0.875)):
+        on = kinds == kind
+        for branch in ("up", "down"):
+            assert out["dynamic_factor"][kind][branch][0] == pytest.approx(float(np.mean(force[:, on].max(axis=0)))
+                                                                           / f_st, rel=1e-9)
+            assert out["dte_rms_m"][kind][branch][0] == pytest.approx(float(np.mean(np.std(delta[:, on], axis=0))),
+                                                                      rel=1e-9)
+            assert out["contact_loss"][kind][branch][0] == pytest.approx(float(np.mean(apart[:, on])), abs=1e-12)
+        assert np.mean(apart[:, on]) == pytest.approx(loss, abs=0.02)

@@ -458,3 +458,25 @@ def parse_json(r):
 
     assert r.rc == 0, r.err
     return json.loads(r.out)
+
+
+@pytest.mark.parametrize("kind", ["iso6336", "energy"])
+def test_show_json_contact_ratio_and_mean_stiffness_of_a_designed_set_by_hand(cli, tmp_path, kind):
+    """`show MODEL --json` of the designed simple set (z = 28 / 26 / 80, m = 2 mm, b = 20 mm, ring addendum
+    0.9 m): contact_ratio of every mesh equals the ISO 21771 formula evaluated here (external and internal,
+    1e-12), and for ISO 6336 mean_stiffness_N_m equals method B by hand, c' (0.75 eps + 0.25) b with c' =
+    0.8 x 0.975 / q' (1e-12); for the energy method it is within 20 % of that (test_energy_stiffness pins
+    the energy method against ISO 6336 per pair)."""
+    path = tmp_path / "simple.toml"
+    path.write_text(ep.dumps(ep.GearSet.from_design(simple(stiffness=kind))), encoding="utf-8")
+    info = parse_json(cli("show", str(path), "--json"))
+    eps = {"sp": _epsilon(28, 26, 2e-3, False), "rp": _epsilon(26, 80, 2e-3, True, ring_addendum=0.9)}
+    iso = {"sp": _iso_mean(26, 28, eps["sp"], 0.02), "rp": _iso_mean(26, None, eps["rp"], 0.02)}
+    assert len(info["meshes"]) == 8
+    for name, m in info["meshes"].items():
+        kind_of = "sp" if name.startswith("s") else "rp"
+        assert m["contact_ratio"] == pytest.approx(eps[kind_of], rel=1e-12), name
+        if kind == "iso6336":
+            assert m["mean_stiffness_N_m"] == pytest.approx(iso[kind_of], rel=1e-12), name
+        else:
+            assert m["mean_stiffness_N_m"] == pytest.approx(iso[kind_of], rel=0.2), name

@@ -114,3 +114,36 @@ def test_gated_damping_refusal_is_one_line(capsys) -> None:
     contact) is refused with the reason, exit code 2."""
     err = refused(capsys, ["orbit", "--set", "options.mesh_damping=contact"])
     assert "saltation" in err
+
+
+def test_orbit_json_multipliers_of_a_linear_time_invariant_set_are_exp_of_its_eigenvalues(capsys) -> None:
+    """simple-planetary without stiffness fluctuation, with a 1 um transmission error at the mesh
+    frequency (the teeth stay in contact): the orbit is the forced response of a linear time-invariant
+    system, whose monodromy is exp(A T) whatever the forcing, so its multipliers are exp(lambda T), lambda
+    the eigenvalues of A = [[0, I], [-M^-1 K, -M^-1 C]] (K and C the supports', the spin's, gyroscopic and
+    mean mesh terms written here from the model's parts) and T the mesh period. The JSON lists 2n - 2 of
+    them (the free rotation's pair at 1 removed); each within 5e-4 of one of exp(lambda T) (the RK4 error
+    of the fastest modes, measured 1.2e-4) and the slow ones (|mu| > 0.5) within 1e-5 (measured 2.3e-6);
+    max_abs_multiplier is the largest, 1e-6 relative."""
+    from epicycle.assembly import assemble
+
+    out = run_json(capsys, ["orbit", "--preset", "simple-planetary", "--set", "meshes.*.fluctuation=0",
+                            "--set", "meshes.*.te_amplitude=1e-6", "--speed", "3000"])
+    mu = np.array([complex(re, im) for re, im in out["multipliers"]])
+    gs = preset("simple-planetary").with_overrides({"meshes.*.fluctuation": 0.0, "meshes.*.te_amplitude": 1e-6})
+    m = assemble(gs.with_speed(3000.0))
+    n, rows, sr = m.n, m.meshes.rows, m.support_rows
+    k = m.K_support + m.K_spin + (rows.T * m.meshes.stiffness) @ rows
+    c = (sr.T * m.support_damping) @ sr + m.G + (rows.T * m.meshes.damping) @ rows
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -k / m.mass[:, None]
+    a[n:, n:] = -c / m.mass[:, None]
+    lam = np.linalg.eigvals(a)
+    assert np.sum(np.abs(lam) < 1e-2) == 2  # the free rotation
+    ref = np.exp(lam[np.abs(lam) >= 1e-2] * 2 * np.pi / m.kinematics.mesh_frequency[0])
+    assert mu.size == 2 * n - 2 == ref.size and out["period_excitation_periods"] == 1
+    err = np.array([np.min(np.abs(ref - x)) for x in mu])
+    assert err.max() < 5e-4
+    assert err[np.abs(mu) > 0.5].max() < 1e-5 and np.sum(np.abs(mu) > 0.5) >= 4
+    assert out["max_abs_multiplier"] == pytest.approx(float(np.max(np.abs(ref))), rel=1e-6)
