@@ -33,7 +33,7 @@ import epicycle as ep
 from epicycle import testing_orbits as to
 from epicycle.analysis.mesh_metrics import MeshMetrics
 from epicycle.analysis.orbits import ContinuationOptions, continue_orbit, shoot
-from epicycle.analysis.poincare import hyperplane
+from epicycle.analysis.poincare import hyperplane, stroboscopic
 from epicycle.model import from_dict, to_dict
 
 pytestmark = pytest.mark.physics
@@ -80,6 +80,26 @@ def test_hyperplane_section_of_a_damped_oscillator_is_its_closed_form(samples):
     assert sec.sampling == "hyperplane" and np.all(sec.points[:, 1] == 0.0)
     assert np.max(np.abs(sec.times - t_star)) * w <= 0.03 * hp**2
     assert np.max(np.abs(sec.points[:, 0] - x_star)) <= 0.01 * a * hp**4
+
+
+def test_stroboscopic_sections_of_the_paper_set_sample_every_excitation_or_mesh_period():
+    """The seed's set at 2401 r/min: f_mesh = 36 teeth x 1.75 w_s1 = 1.05 x 2401 Hz (docs/model.md 6) and its
+    s1 eccentricity turns once per 36 mesh periods, so the excitation section samples every T = 36 /
+    f_mesh = 14.280 ms and the mesh section every 1 / f_mesh = 0.3967 ms (1e-12), at t = k T, with the
+    record's (delta, delta') of s1a1 at sample k S (36 S) for S = 8 samples per mesh period."""
+    resp = ep.simulate(ep.preset("ravigneaux-paper"), 2401.0,
+                       options=ep.SolverOptions(settle_periods=1, record_periods=2, samples_per_mesh_period=8))
+    f_mesh = 1.05 * 2401.0
+    d = resp.dataset.mesh_deflection.sel(mesh="s1a1").values
+    v = resp.dataset.mesh_deflection_rate.sel(mesh="s1a1").values
+    for sampling, per in (("excitation", 36), ("mesh", 1)):
+        sec = stroboscopic(resp, "s1a1", sampling)
+        assert sec.period_s == pytest.approx(per / f_mesh, rel=1e-12)
+        k = np.arange(sec.times.size)
+        assert sec.times.size == 2 * 36 // per
+        np.testing.assert_allclose(sec.times, k * per / f_mesh, rtol=1e-12, atol=1e-15)
+        np.testing.assert_array_equal(sec.points, np.column_stack([d[k * 8 * per], v[k * 8 * per]]))
+    assert stroboscopic(resp, "s1a1", "excitation").period_s == pytest.approx(0.014280, abs=5e-7)
 
 
 # -- DTE and the dynamic factor -------------------------------------------------------------------------------------
