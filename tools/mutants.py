@@ -346,10 +346,11 @@ def audit_mutants() -> list[Mutant]:
 
 
 # -- running --------------------------------------------------------------------------------------------------
-# run first (with -x the first failure ends a mutant's run): the fast files of the value tests, so that a mutant of
-# the modules they cover is killed in seconds; the order changes no verdict (every file of the subset runs otherwise)
+# run first (with -x the first failure ends a mutant's run), and alone first (--screen: collecting the whole subset
+# takes most of a short run): the fast files of the value tests, so that a mutant of the modules they cover is killed
+# in seconds; neither changes a verdict (a mutant they do not kill runs the whole subset)
 FIRST = ("tests/test_closed_forms.py", "tests/test_iso6336.py", "tests/test_energy_stiffness.py",
-         "tests/test_orbits_textbook.py")
+         "tests/test_orbits_textbook.py", "tests/test_engineering.py")
 
 
 def physics_files(root: Path) -> list[str]:
@@ -392,6 +393,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--offset", type=int, default=0, help="with --every: start the sample at this mutant of each file")
     ap.add_argument("--module", action="append", default=[], help="only the TARGETS files (and their audit "
                                                                    "families) whose path contains this text (repeatable)")
+    ap.add_argument("--screen", action=argparse.BooleanOptionalAction, default=True,
+                    help="run the FIRST files alone before the whole subset (a mutant they kill is killed; the "
+                         "others run the whole subset): the same verdicts, less start-up time per killed mutant")
     ap.add_argument("--all-failures", action="store_true", help="run every test of the subset (no -x) and name "
                                                                  "every test that kills each mutant")
     args = ap.parse_args(argv)
@@ -428,6 +432,7 @@ def main(argv: list[str] | None = None) -> int:
         shutil.copytree(ROOT / "tests", work / "tests", ignore=shutil.ignore_patterns("__pycache__"))
         shutil.copy2(ROOT / "pyproject.toml", work / "pyproject.toml")
         files = physics_files(work)
+        screen = [f for f in files if f in FIRST] if args.screen else []
         print(f"physics subset: -m {MARKER!r} in {', '.join(files)}", flush=True)
         status, clean, last = run_tests(work, files, None)  # also fills the numba cache
         status, clean, last = run_tests(work, files, None) if status == "passed" else (status, clean, last)
@@ -450,7 +455,12 @@ def main(argv: list[str] | None = None) -> int:
                 shutil.rmtree(work / cache, ignore_errors=True)
             try:
                 path.write_text(m.text, encoding="utf-8")
-                status, secs, why = run_tests(work, files, timeout, stop=not args.all_failures, cache=cache)
+                status, secs, why = "passed", 0.0, ""
+                if screen and not args.all_failures:  # the FIRST files alone: a failure there fails the subset too
+                    status, secs, why = run_tests(work, screen, timeout, cache=cache)
+                if status == "passed":
+                    status, more, why = run_tests(work, files, timeout, stop=not args.all_failures, cache=cache)
+                    secs += more
             finally:
                 path.write_bytes(original)
                 os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # the numba cache stays valid
