@@ -34,7 +34,8 @@ from epicycle import testing_orbits as to
 from epicycle.analysis.mesh_metrics import MeshMetrics
 from epicycle.analysis.orbits import ContinuationOptions, continue_orbit, shoot
 from epicycle.analysis.poincare import hyperplane, stroboscopic
-from epicycle.model import from_dict, to_dict
+from epicycle.analysis.spectra import eccentricity_frequencies, line_frequencies
+from epicycle.model import CentreOffset, from_dict, to_dict
 
 pytestmark = pytest.mark.physics
 
@@ -82,13 +83,42 @@ def test_hyperplane_section_of_a_damped_oscillator_is_its_closed_form(samples):
     assert np.max(np.abs(sec.points[:, 0] - x_star)) <= 0.01 * a * hp**4
 
 
-def test_stroboscopic_sections_of_the_paper_set_sample_every_excitation_or_mesh_period():
+@pytest.fixture(scope="module")
+def paper():
+    """The seed's set at 2401 r/min, short: 1 + 2 excitation periods of 36 mesh periods, 8 samples each."""
+    return ep.simulate(ep.preset("ravigneaux-paper"), 2401.0,
+                       options=ep.SolverOptions(settle_periods=1, record_periods=2, samples_per_mesh_period=8))
+
+
+def test_named_lines_of_the_spectra_by_hand(paper):
+    """line_frequencies of the seed's set at 2401 r/min: h f_mesh (h = 1..4), the s1 eccentricity at f_e =
+    f_mesh / 36 (s1 turns once per 36 mesh cycles relative to the carrier) and h f_mesh +- k f_e (k = 1, 2),
+    exactly these 4 + 1 + 16 names, values 1e-12. An eccentricity of amplitude 0, or one on the carrier
+    (no turning relative to the carrier), adds no line."""
+    f_mesh = 1.05 * 2401.0
+    fe = f_mesh / 36.0
+    want = {f"{h}x mesh": h * f_mesh for h in range(1, 5)}
+    want["s1 ecc"] = fe
+    for h in range(1, 5):
+        for k in (1, 2):
+            want[f"{h}x mesh - {k} s1"] = h * f_mesh - k * fe
+            want[f"{h}x mesh + {k} s1"] = h * f_mesh + k * fe
+    for resp in (paper, dataclasses.replace(paper, gearset=dataclasses.replace(
+            paper.gearset, errors=(*paper.gearset.errors, CentreOffset("s2", 0.0, 0.0, True),
+                                   CentreOffset("c", 2e-5, 0.0, True))))):
+        got = line_frequencies(resp)
+        assert set(got) == set(want)
+        for name, f in want.items():
+            assert got[name] == pytest.approx(f, rel=1e-12), name
+    assert eccentricity_frequencies(paper) == {"s1": pytest.approx(fe, rel=1e-12)}
+
+
+def test_stroboscopic_sections_of_the_paper_set_sample_every_excitation_or_mesh_period(paper):
     """The seed's set at 2401 r/min: f_mesh = 36 teeth x 1.75 w_s1 = 1.05 x 2401 Hz (docs/model.md 6) and its
     s1 eccentricity turns once per 36 mesh periods, so the excitation section samples every T = 36 /
     f_mesh = 14.280 ms and the mesh section every 1 / f_mesh = 0.3967 ms (1e-12), at t = k T, with the
     record's (delta, delta') of s1a1 at sample k S (36 S) for S = 8 samples per mesh period."""
-    resp = ep.simulate(ep.preset("ravigneaux-paper"), 2401.0,
-                       options=ep.SolverOptions(settle_periods=1, record_periods=2, samples_per_mesh_period=8))
+    resp = paper
     f_mesh = 1.05 * 2401.0
     d = resp.dataset.mesh_deflection.sel(mesh="s1a1").values
     v = resp.dataset.mesh_deflection_rate.sel(mesh="s1a1").values
@@ -142,6 +172,18 @@ def test_dynamic_factor_with_contact_loss_is_its_definition(light):
     np.testing.assert_allclose(m.dynamic_factor, force.max(axis=0) / f_st, rtol=1e-9)
     for j, name in enumerate(m.meshes):
         assert m.to_dict()[name]["dynamic_factor"] == pytest.approx(force[:, j].max() / f_st, rel=1e-9)
+
+
+def test_dynamic_factor_of_a_lightly_loaded_set_is_defined():
+    """At T_s = 0.01 N m every mesh carries F_static = 0.01 / (3 r_b,s) = 0.118 N (by hand, 1e-9) and, without
+    stiffness fluctuation or errors, the run stays on the static equilibrium: K_v = 1 (1e-9). Only an
+    unloaded mesh (F_static <= 0) has no K_v."""
+    gs = ep.preset("simple-planetary").with_overrides({"meshes.*.fluctuation": 0.0, "operating.torques.s": 0.01})
+    m = ep.simulate(gs, 3000.0, options=ep.SolverOptions(settle_periods=1, record_periods=2)).metrics()
+    f_st = 0.01 / (PLANETS * _sun_base_radius())
+    assert f_st == pytest.approx(0.118242, abs=5e-7)
+    np.testing.assert_allclose(m.static_force, f_st, rtol=1e-9)
+    np.testing.assert_allclose(m.dynamic_factor, 1.0, rtol=1e-9)
 
 
 def test_dte_of_a_pure_harmonic_deflection_about_a_known_mean(light):

@@ -196,6 +196,9 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
                 "assembly/statics.py:solve_elastic:+28:24-27:1000.0->2000.0"]),  # torque-balance tolerance
     ("a mesh whose gear a does not turn relative to the carrier has no mesh cycle (arm * relative speed is "
      "exactly 0 only for a set at rest, which is not run)", ["assembly/meshes.py:travel_directions:+5:27-65:GtE->Gt"]),
+    ("a crossing of delta' = 0 from below needs a sample with delta' exactly 0.0 after a negative one to tell >= 0 "
+     "from > 0: a recorded rate of a moving mesh is never exactly zero (a run at rest has no negative sample)",
+     ["analysis/poincare.py:hyperplane:+22:41-53:GtE->Gt"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
