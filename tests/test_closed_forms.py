@@ -34,7 +34,7 @@ from epicycle import testing_orbits as to
 from epicycle.analysis.mesh_metrics import MeshMetrics
 from epicycle.analysis.orbits import ContinuationOptions, continue_orbit, shoot
 from epicycle.analysis.poincare import hyperplane, stroboscopic
-from epicycle.analysis.spectra import eccentricity_frequencies, line_frequencies
+from epicycle.analysis.spectra import eccentricity_frequencies, line_frequencies, order_axis, order_spectrum
 from epicycle.model import CentreOffset, from_dict, to_dict
 
 pytestmark = pytest.mark.physics
@@ -211,6 +211,32 @@ def test_dte_of_a_pure_harmonic_deflection_about_a_known_mean(light):
     out = m.to_dict()
     for j, name in enumerate(m.meshes):
         assert out[name]["dte_rms_m"] == pytest.approx(amp[j] / math.sqrt(2.0), rel=1e-9)
+
+
+def test_order_spectrum_of_pure_harmonics_by_hand(light):
+    """The order spectrum a sweep keeps: a record of N = 16 whole mesh periods has its orders on k / N,
+    0 <= k <= 4 N for order_max = 4 (65 orders, 4 the last; order_max 2.55 keeps floor(2.55 N) + 1 = 41).
+    Deflections delta_j = c + a_j cos(2 pi h_j i / S) (S = 16 samples per mesh period, h_j = 1, 2, 3):
+    the Hann-windowed amplitude at order h_j is a_j to the window's 1 / (N S) leakage (2 %), and two bins
+    or more away below 5e-3 a_j (measured 1.3e-3: numpy's symmetric Hann window leaks a little)."""
+    resp = ep.simulate(light, options=ep.SolverOptions(settle_periods=1, record_periods=16, samples_per_mesh_period=16))
+    ds = resp.dataset
+    n_t, n_m = ds.mesh_deflection.shape
+    assert n_t == 16 * 16
+    np.testing.assert_array_equal(order_axis(16, 4.0), np.arange(65) / 16)
+    np.testing.assert_array_equal(order_axis(16, 2.55), np.arange(41) / 16)
+    h = 1 + np.arange(n_m) % 3
+    amp = 1e-6 * (1 + np.arange(n_m))
+    i = np.arange(n_t)[:, None]
+    delta = 20e-6 + amp * np.cos(2 * np.pi * h * i / 16)
+    fake = dataclasses.replace(resp, dataset=ds.assign(mesh_deflection=(("time", "mesh"), delta)))
+    for j, mesh in enumerate(resp.meshes):
+        orders, a = order_spectrum(fake, "mesh_deflection", mesh, 4.0)
+        np.testing.assert_array_equal(orders, np.arange(65) / 16)
+        k = int(h[j] * 16)
+        assert a[k] == pytest.approx(amp[j], rel=0.02)
+        far = np.abs(np.arange(orders.size) - k) >= 2
+        assert a[far].max() < 5e-3 * amp[j]
 
 
 # -- continuation through a fold ------------------------------------------------------------------------------------
