@@ -301,3 +301,16 @@ def test_response_json_keys_against_the_record_by_hand():
                                                                       rel=1e-9)
             assert out["contact_loss"][kind][branch][0] == pytest.approx(float(np.mean(apart[:, on])), abs=1e-12)
         assert np.mean(apart[:, on]) == pytest.approx(loss, abs=0.02)
+
+
+def test_default_record_of_a_sweep_is_at_least_8_excitation_and_256_mesh_periods():
+    """FrequencyResponseOptions.record None: max(8, ceil(256 / P)) excitation periods of P mesh periods
+    (the seed's set, P = 36: 8 periods, 288 mesh periods; a simple set, P = 1: 256; P = 7: 37); the
+    solver it hands to each speed records that many and saves samples_per_mesh_period per mesh period."""
+    opts = ep.FrequencyResponseOptions()
+    for p, want in ((1, 256), (7, 37), (36, 8), (100, 8)):
+        assert opts.record_periods(p) == want
+        assert opts.record_periods(p) * p >= 256 and opts.record_periods(p) >= 8
+    assert ep.FrequencyResponseOptions(record=3).record_periods(36) == 3
+    solver = ep.FrequencyResponseOptions(samples_per_mesh_period=24, settle=5).solver(ep.SolverOptions(), 36)
+    assert (solver.record_periods, solver.settle_periods, solver.samples_per_mesh_period) == (8, 5, 24)
