@@ -107,7 +107,7 @@ def test_involute_tooth_from_the_base_circle_matches_tians_integrals(z, r_contac
         assert axial[i] == pytest.approx(ka, rel=1e-6)
 
 
-@pytest.mark.parametrize(("z", "x"), [(18, 0.0), (36, 0.0), (62, 0.0), (25, 0.4), (40, -0.2)])
+@pytest.mark.parametrize(("z", "x"), [(18, 0.0), (36, 0.0), (62, 0.0), (25, 0.4), (40, -0.2), (100, -0.9)])
 def test_rack_generated_tooth_profile(z, x):
     """The fillet meets the root circle at theta_f = xi_c / r, xi_c = pi m/4 + (h_fP m - rho) tan(alpha) +
     rho / cos(alpha) (= 3.013 m / (m z) for ISO 53), the root chord is 2 r_f sin(theta_f) wide, the fillet
@@ -123,6 +123,18 @@ def test_rack_generated_tooth_profile(z, x):
     assert fil.min() >= gear.root_radius * (1 - 1e-12) and fil.max() <= gear.form_radius * (1 + 1e-12)
     assert rad[-1] == pytest.approx(gear.tip_radius, rel=1e-12)
     assert prof.h[-1] == pytest.approx(gear.tip_radius * math.sin(gear.half_tooth_angle(gear.tip_radius)), rel=1e-12)
+
+
+def test_rack_rounding_centre_above_the_reference_circle_is_refused():
+    """The rack's tip-rounding centre lies h_fP m - rho_fP m = 0.87 m below the datum (ISO 53): a shift x >=
+    0.87 puts it outside the reference circle and is refused; x = 0.86 and x = -0.9 (z = 100: no undercut)
+    are generated."""
+    from epicycle.stiffness.energy import StiffnessError
+
+    with pytest.raises(StiffnessError, match=r"needs x < 0\.870"):
+        tooth_profile(GearGeometry(100, 2e-3, profile_shift=0.9))
+    for x in (0.86, -0.9):
+        assert tooth_profile(GearGeometry(100, 2e-3, profile_shift=x)).h[-1] > 0.0
 
 
 def test_profile_and_beam_integrals_are_converged():

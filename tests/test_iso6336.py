@@ -101,6 +101,10 @@ def test_validity_range_of_the_q_prime_formula_is_enforced():
         theoretical_single_stiffness(20, 40, 1.5, 0.7)
     with pytest.raises(EpicycleError):
         mesh_stiffness(1e10, 0.95)
+    mesh = mesh_geometry(GearGeometry(20, 2e-3), GearGeometry(40, 2e-3))
+    for width in (0.0, -0.01, math.inf):
+        with pytest.raises(EpicycleError, match="face_width"):
+            iso6336_wave(mesh, width)
 
 
 @pytest.mark.parametrize(
