@@ -121,6 +121,7 @@ def test_rack_generated_tooth_profile(z, x):
     rad = np.hypot(prof.h, prof.w + prof.root_chord_height)
     fil = rad[: prof.form_index + 1]
     assert fil.min() >= gear.root_radius * (1 - 1e-12) and fil.max() <= gear.form_radius * (1 + 1e-12)
+    assert rad[prof.form_index] == pytest.approx(gear.form_radius, rel=1e-9)  # the first node of the involute
     assert rad[-1] == pytest.approx(gear.tip_radius, rel=1e-12)
     assert prof.h[-1] == pytest.approx(gear.tip_radius * math.sin(gear.half_tooth_angle(gear.tip_radius)), rel=1e-12)
 
