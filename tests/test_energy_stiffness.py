@@ -33,7 +33,7 @@ def test_uniform_cantilever_matches_euler_bernoulli_and_timoshenko():
     w = np.linspace(0.0, 0.01, 4001)
     h = np.full_like(w, 1.5e-3)
     wc, xc, a1, face = (
-        np.array([0.004, 0.00731, 0.01]),
+        np.array([0.004, 0.0073113, 0.01]),  # 0.0073113: between two nodes (spacing 2.5 um)
         np.array([1.5e-3, 1e-3, 0.0]),
         np.array([0.3, -0.1, 0.0]),
         0.02,
@@ -43,10 +43,10 @@ def test_uniform_cantilever_matches_euler_bernoulli_and_timoshenko():
     inertia, area = (2 * 1.5e-3) ** 3 * face / 12, 2 * 1.5e-3 * face
     c, s = np.cos(a1), np.sin(a1)
     exact = (c**2 * wc**3 / 3 - c * s * xc * wc**2 + s**2 * xc**2 * wc) / (e * inertia)
-    assert bend == pytest.approx(exact, rel=1e-6)
-    assert bend[2] == pytest.approx(0.01**3 / (3 * e * inertia), rel=1e-6)
-    assert shear == pytest.approx(1.2 * c**2 * wc / (g * area), rel=1e-12)
-    assert axial == pytest.approx(s**2 * wc / (e * area), rel=1e-12)
+    assert bend == pytest.approx(exact, rel=1e-6, abs=0)
+    assert bend[2] == pytest.approx(0.01**3 / (3 * e * inertia), rel=1e-6, abs=0)
+    assert shear == pytest.approx(1.2 * c**2 * wc / (g * area), rel=1e-12, abs=0)
+    assert axial == pytest.approx(s**2 * wc / (e * area), rel=1e-12, abs=0)
 
 
 @pytest.mark.parametrize(("z", "r_contact_over_rb"), [(30, [1.02, 1.05, 1.09]), (19, [1.03, 1.08, 1.12])])
@@ -102,9 +102,9 @@ def test_involute_tooth_from_the_base_circle_matches_tians_integrals(z, r_contac
             epsabs=0,
             epsrel=1e-12,
         )[0]
-        assert bend[i] == pytest.approx(kb, rel=1e-6)
-        assert shear[i] == pytest.approx(ks, rel=1e-6)
-        assert axial[i] == pytest.approx(ka, rel=1e-6)
+        assert bend[i] == pytest.approx(kb, rel=1e-6, abs=0)
+        assert shear[i] == pytest.approx(ks, rel=1e-6, abs=0)
+        assert axial[i] == pytest.approx(ka, rel=1e-6, abs=0)
 
 
 @pytest.mark.parametrize(("z", "x"), [(18, 0.0), (36, 0.0), (62, 0.0), (25, 0.4), (40, -0.2), (100, -0.9)])
@@ -126,6 +126,22 @@ def test_rack_generated_tooth_profile(z, x):
     assert prof.h[-1] == pytest.approx(gear.tip_radius * math.sin(gear.half_tooth_angle(gear.tip_radius)), rel=1e-12)
 
 
+def test_internal_tooth_profile_runs_from_the_root_through_the_form_circle_to_the_tip():
+    """The 84-tooth ring (m = 4 mm, addendum 0.9 m): distance from the centre of the profile nodes,
+    hypot(h, y0 - w) for a tooth pointing inwards: the fillet starts on the root circle (1e-5) and stays
+    between the form and root circles; the node form_index, the first of the involute, is on the form
+    circle (1e-9) and the last on the tip circle (1e-12)."""
+    gear = GearGeometry(84, 4e-3, internal=True, addendum=0.9)
+    prof = tooth_profile(gear)
+    rad = np.hypot(prof.h, prof.root_chord_height - prof.w)
+    fil = rad[: prof.form_index + 1]
+    assert rad[0] == pytest.approx(gear.root_radius, rel=1e-5)
+    assert fil.min() >= gear.form_radius * (1 - 1e-9) and fil.max() <= gear.root_radius * (1 + 1e-9)
+    assert rad[prof.form_index] == pytest.approx(gear.form_radius, rel=1e-9)
+    assert rad[-1] == pytest.approx(gear.tip_radius, rel=1e-12)
+    assert np.all(np.diff(rad[prof.form_index:]) < 0)  # the involute runs inwards to the tip
+
+
 def test_rack_rounding_centre_above_the_reference_circle_is_refused():
     """The rack's tip-rounding centre lies h_fP m - rho_fP m = 0.87 m below the datum (ISO 53): a shift x >=
     0.87 puts it outside the reference circle and is refused; x = 0.86 and x = -0.9 (z = 100: no undercut)
@@ -139,7 +155,8 @@ def test_rack_rounding_centre_above_the_reference_circle_is_refused():
 
 
 def test_profile_and_beam_integrals_are_converged():
-    """Halving the node spacing changes no compliance by more than 1e-6 (external and internal teeth)."""
+    """Halving the node spacing changes no compliance by more than 3e-6 (external and internal teeth; measured
+    1.4e-6; abs=0: compliances are ~1e-10 m/N, below pytest's default absolute tolerance of 1e-12)."""
     for gear, mate in (
         (GearGeometry(21, 4e-3), GearGeometry(36, 4e-3)),
         (GearGeometry(84, 4e-3, internal=True, addendum=0.9), GearGeometry(18, 4e-3)),
@@ -150,7 +167,7 @@ def test_profile_and_beam_integrals_are_converged():
         fine = tooth_compliance(tooth_profile(gear, 1200, 4800), r, 0.02)
         base = tooth_compliance(tooth_profile(gear), r, 0.02)
         for part in ("bending", "shear", "axial", "foundation"):
-            assert getattr(base, part) == pytest.approx(getattr(fine, part), rel=1e-6)
+            assert getattr(base, part) == pytest.approx(getattr(fine, part), rel=3e-6, abs=0)
 
 
 def test_stiffness_scales_with_modulus_and_face_width_and_not_with_module():

@@ -202,6 +202,8 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
     ("round-off guard of floor(order_max N): 1e-9 and 2e-9 differ only for a product 1e-9 to 2e-9 below a whole "
      "number, while the products of a user's order_max and N are whole or off by round-off (1e-15)",
      ["analysis/spectra.py:order_axis:+2:70-74:1e-09->2e-09"]),
+    ("the load point of a tooth never lies beyond its last (tip) node, and at the tip node both upper bounds of the "
+     "clip give the whole integral", ["stiffness/energy.py:beam_compliance:+14:61-71:Sub->Add"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
