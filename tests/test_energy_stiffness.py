@@ -142,6 +142,18 @@ def test_internal_tooth_profile_runs_from_the_root_through_the_form_circle_to_th
     assert np.all(np.diff(rad[prof.form_index:]) < 0)  # the involute runs inwards to the tip
 
 
+def test_default_body_radius_is_the_documented_one():
+    """tooth_compliance without body_radius holds the body at r_f / 2 for an external gear and at the rim
+    r_f + 3 m for an internal one (its docstring): the same compliances as with those radii given."""
+    for gear in (GearGeometry(21, 4e-3), GearGeometry(84, 4e-3, internal=True, addendum=0.9)):
+        prof = tooth_profile(gear)
+        r = np.linspace(gear.form_radius, gear.tip_radius, 7)[1:-1]
+        held = gear.root_radius + 3 * 4e-3 if gear.internal else gear.root_radius / 2
+        a, b = tooth_compliance(prof, r, 0.02), tooth_compliance(prof, r, 0.02, body_radius=held)
+        np.testing.assert_array_equal(a.foundation, b.foundation)
+        np.testing.assert_array_equal(a.total, b.total)
+
+
 def test_rack_rounding_centre_above_the_reference_circle_is_refused():
     """The rack's tip-rounding centre lies h_fP m - rho_fP m = 0.87 m below the datum (ISO 53): a shift x >=
     0.87 puts it outside the reference circle and is refused; x = 0.86 and x = -0.9 (z = 100: no undercut)
@@ -226,6 +238,7 @@ def test_mesh_wave_period_pairs_and_mean(za, zb, internal, addendum_b):
     n = 200_000
     s = (np.arange(n) + 0.5) / n
     k = wave(s)
+    assert float(wave(0.3)) == float(wave(np.array([0.3]))[0])  # a scalar position gives the scalar value
     np.testing.assert_allclose(wave(s + 1.0), k, rtol=1e-12)
     np.testing.assert_allclose(wave(s - 3.0), k, rtol=1e-12)
     pairs = mesh.cycle.pairs(s)

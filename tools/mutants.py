@@ -204,6 +204,8 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
      ["analysis/spectra.py:order_axis:+2:70-74:1e-09->2e-09"]),
     ("the load point of a tooth never lies beyond its last (tip) node, and at the tip node both upper bounds of the "
      "clip give the whole integral", ["stiffness/energy.py:beam_compliance:+14:61-71:Sub->Add"]),
+    ("rms of an empty residual: every periodic map has a state of dimension >= 1",
+     ["analysis/orbits/shooting.py:rms:+1:64-67:0.0->1.0"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
