@@ -25,6 +25,9 @@ Usage (``make mutants`` runs the first, niced):
     python tools/mutants.py --audit         # the audit families only
     python tools/mutants.py --audit --all-failures   # and every test that kills each
     python tools/mutants.py --no-audit --every 3 --offset 1 --skip kernel/   # a third of the operator mutants
+    python tools/mutants.py --module analysis/orbits/ --every 4   # one module (or folder) of TARGETS, sampled
+
+The summary ends with the score of each file: killed / result-changing (run - EQUIVALENT) / run.
 
 A mutant of a compiled (numba) file runs with an empty numba cache, since numba keys the cache of
 a function on its own file only; every other mutant reuses the cache of the unmutated kernel (the
@@ -70,6 +73,30 @@ TARGETS: dict[str, list[str]] = {  # in the order they run: the kernel and the a
     "analysis/tolerance.py": ["Tolerance.deviation", "Tolerance.amplitude", "draw", "centre_offsets", "StaticSolver.of",
                               "StaticSolver.linear_forces", "StaticSolver.contact", "k_gamma_of", "static_rows",
                               "quantile_ci", "statistics"],
+    # the modules of the reported numbers (issue 27): sections, mesh metrics, spectra, both geometric stiffness
+    # models, the orbit machinery and the frequency response (kernel/ and simulation/histories.py: see README)
+    "analysis/poincare.py": ["stroboscopic", "hyperplane"],
+    "analysis/mesh_metrics.py": ["MeshMetrics.from_response", "MeshMetrics.kind_mean", "MeshMetrics.kind_max"],
+    "analysis/spectra.py": ["eccentricity_frequencies", "line_frequencies", "order_axis", "order_spectrum"],
+    "stiffness/iso6336.py": ["virtual_teeth", "theoretical_single_stiffness", "blank_factor", "basic_rack_factor",
+                             "single_stiffness", "mesh_stiffness", "IsoWave.__call__", "IsoWave.mean", "IsoWave.peak",
+                             "IsoWave.harmonic", "iso6336_wave", "_context_wave"],
+    "stiffness/energy.py": ["ToothProfile.contact", "_external_profile", "_internal_profile", "foundation_coefficients",
+                            "hertz_compliance", "ToothCompliance.total", "_cumulative", "beam_compliance",
+                            "tooth_compliance", "EnergyWave.__call__", "EnergyWave.harmonic", "EnergyWave.mean",
+                            "EnergyWave.peak", "energy_wave", "_context_wave"],
+    "analysis/orbits/shooting.py": ["rms", "bordered", "scaled_jacobian", "shoot"],
+    "analysis/orbits/floquet.py": ["scaled_neutral", "transverse_basis", "Floquet.max_abs", "Floquet.stable",
+                                   "Floquet.critical_type", "Floquet.exponents_per_s", "floquet", "_signed_min",
+                                   "test_functions", "outside_count"],
+    "analysis/orbits/continuation.py": ["_Problem.__init__", "_Problem.residual", "_Problem.derivatives",
+                                        "_Problem.matrix", "_Problem.norm", "_Problem.tangent", "_Problem.correct",
+                                        "_row", "_locate", "_run", "_scale", "continue_orbit",
+                                        "switch_period_doubling"],
+    "analysis/orbits/boundary.py": ["_dominant_outside", "_type_of", "boundary_point", "_result"],
+    "analysis/frequency_response.py": ["FrequencyResponseOptions.record_periods", "FrequencyResponseOptions.solver",
+                                       "FrequencyReducer.__call__", "_sharing", "_kind_values",
+                                       "FrequencyResponseResult.to_dict", "_dataset"],
 }
 
 # (family, file, [(old text, new text), ...]): each old text must occur exactly once in the file
@@ -175,6 +202,16 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
      ["analysis/tolerance.py:quantile_ci:+7:25-26:1->2"]),
     ("a mesh type with a net load of exactly 0 N, or between 0 and 1 N: none in a loaded set",
      ["analysis/tolerance.py:k_gamma_of:+7:13-22:Gt->GtE", "analysis/tolerance.py:k_gamma_of:+7:21-22:0->1"]),
+    ("a crossing of delta' = 0 from below needs a sample with delta' exactly 0.0 after a negative one to tell >= 0 "
+     "from > 0: a recorded rate of a moving mesh is never exactly zero (a run at rest has no negative sample)",
+     ["analysis/poincare.py:hyperplane:+22:41-53:GtE->Gt"]),
+    ("round-off guard of floor(order_max N): 1e-9 and 2e-9 differ only for a product 1e-9 to 2e-9 below a whole "
+     "number, while the products of a user's order_max and N are whole or off by round-off (1e-15)",
+     ["analysis/spectra.py:order_axis:+2:70-74:1e-09->2e-09"]),
+    ("the load point of a tooth never lies beyond its last (tip) node, and at the tip node both upper bounds of the "
+     "clip give the whole integral", ["stiffness/energy.py:beam_compliance:+14:61-71:Sub->Add"]),
+    ("rms of an empty residual: every periodic map has a state of dimension >= 1",
+     ["analysis/orbits/shooting.py:rms:+1:64-67:0.0->1.0"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
@@ -325,9 +362,17 @@ def audit_mutants() -> list[Mutant]:
 
 
 # -- running --------------------------------------------------------------------------------------------------
+# run first (with -x the first failure ends a mutant's run), and alone first (--screen: collecting the whole subset
+# takes most of a short run): the fast files of the value tests, so that a mutant of the modules they cover is killed
+# in seconds; neither changes a verdict (a mutant they do not kill runs the whole subset)
+FIRST = ("tests/test_closed_forms.py", "tests/test_iso6336.py", "tests/test_energy_stiffness.py",
+         "tests/test_orbits_textbook.py", "tests/test_engineering.py")
+
+
 def physics_files(root: Path) -> list[str]:
-    return sorted(str(p.relative_to(root)) for p in (root / "tests").glob("test_*.py")
-                  if re.search(r"\bpytest\.mark\.physics\b", p.read_text(encoding="utf-8")))
+    found = sorted(str(p.relative_to(root)) for p in (root / "tests").glob("test_*.py")
+                   if re.search(r"\bpytest\.mark\.physics\b", p.read_text(encoding="utf-8")))
+    return [f for f in FIRST if f in found] + [f for f in found if f not in FIRST]
 
 
 def run_tests(work: Path, files: list[str], timeout: float | None, stop: bool = True,
@@ -363,18 +408,29 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--every", type=int, default=1, help="a sample: every N-th operator-level mutant of each file "
                                                          "(a documented subset when the full run is too long)")
     ap.add_argument("--offset", type=int, default=0, help="with --every: start the sample at this mutant of each file")
+    ap.add_argument("--module", action="append", default=[], help="only the TARGETS files (and their audit "
+                                                                   "families) whose path contains this text (repeatable)")
+    ap.add_argument("--screen", action=argparse.BooleanOptionalAction, default=True,
+                    help="run the FIRST files alone before the whole subset (a mutant they kill is killed; the "
+                         "others run the whole subset): the same verdicts, less start-up time per killed mutant")
     ap.add_argument("--all-failures", action="store_true", help="run every test of the subset (no -x) and name "
                                                                  "every test that kills each mutant")
     args = ap.parse_args(argv)
 
-    mutants = [] if args.no_audit else audit_mutants()
+    def chosen(file: str) -> bool:
+        return not args.module or any(text in file for text in args.module)
+
+    mutants = [] if args.no_audit else [m for m in audit_mutants() if chosen(m.file)]
     if not args.audit:
         every: list[Mutant] = []
         for file, functions in TARGETS.items():
+            if not chosen(file):
+                continue
             ops = operator_mutants(file, functions)
             every += ops
             mutants += ops[args.offset :: max(1, args.every)]
-        stale = sorted(set(EQUIVALENT) - {m.key for m in every})  # against all of them, not the sample
+        stale = sorted(key for key in set(EQUIVALENT) - {m.key for m in every}  # against all of them, not the sample
+                       if chosen(key.split(":")[0]))
         if stale:
             print(f"warning: {len(stale)} keys of EQUIVALENT match no mutant (code moved or changed): {stale}")
     if args.only:
@@ -393,6 +449,7 @@ def main(argv: list[str] | None = None) -> int:
         shutil.copytree(ROOT / "tests", work / "tests", ignore=shutil.ignore_patterns("__pycache__"))
         shutil.copy2(ROOT / "pyproject.toml", work / "pyproject.toml")
         files = physics_files(work)
+        screen = [f for f in files if f in FIRST] if args.screen else []
         print(f"physics subset: -m {MARKER!r} in {', '.join(files)}", flush=True)
         status, clean, last = run_tests(work, files, None)  # also fills the numba cache
         status, clean, last = run_tests(work, files, None) if status == "passed" else (status, clean, last)
@@ -415,7 +472,12 @@ def main(argv: list[str] | None = None) -> int:
                 shutil.rmtree(work / cache, ignore_errors=True)
             try:
                 path.write_text(m.text, encoding="utf-8")
-                status, secs, why = run_tests(work, files, timeout, stop=not args.all_failures, cache=cache)
+                status, secs, why = "passed", 0.0, ""
+                if screen and not args.all_failures:  # the FIRST files alone: a failure there fails the subset too
+                    status, secs, why = run_tests(work, screen, timeout, cache=cache)
+                if status == "passed":
+                    status, more, why = run_tests(work, files, timeout, stop=not args.all_failures, cache=cache)
+                    secs += more
             finally:
                 path.write_bytes(original)
                 os.utime(path, ns=(stat.st_atime_ns, stat.st_mtime_ns))  # the numba cache stays valid
@@ -432,6 +494,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"\n{len(mutants)} mutants in {time.perf_counter() - t_start:.0f} s: {killed} killed, "
               f"{len(live)} survived, {len(equivalent)} survived that cannot change a result (EQUIVALENT); "
               f"score {killed / max(scored, 1):.1%} ({killed} / {scored})")
+        print("per file: killed / result-changing (run - EQUIVALENT) / run")
+        for file in dict.fromkeys(m.file for m in mutants):
+            run_f = [m for m in mutants if m.file == file]
+            eq_f = sum(m.key in EQUIVALENT for m in equivalent if m.file == file)
+            live_f = sum(m.file == file for m in live)
+            print(f"  {file}: {len(run_f) - eq_f - live_f} / {len(run_f) - eq_f} / {len(run_f)}")
         for m in live:
             line = (ROOT / PACKAGE / m.file).read_text(encoding="utf-8").splitlines()[m.line - 1].strip()
             print(f"  survived  {m.key}\n            {m.file}:{m.line}: {line}")
