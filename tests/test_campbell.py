@@ -134,7 +134,7 @@ def test_cli_campbell_writes_both_files(cli, tmp_path) -> None:
     assert "resonances" in r.out
     with xr.open_dataset(out / "campbell.nc", engine="h5netcdf") as ds:
         assert ds.sizes["speed_rpm"] == 7 and ds.sizes["harmonic"] == 3
-    r = cli("campbell", "--speeds", "0:3000:500", "--harmonics", "2", "--out", out, "--json")
+    r = cli("campbell", "--speeds", "0:3000:500", "--harmonics", "2", "--out", out, "--force", "--json")
     assert r.rc == 0, r.err
     data = json.loads(r.out)
     assert data["harmonics"] == [1, 2] and len(data["speeds_rpm"]) == 7

@@ -58,24 +58,21 @@ def test_the_memory_check_counts_the_denser_record(cli, tmp_path, monkeypatch):
     assert r.rc == 0, r.err
 
 
-def test_orbit_records_64_states_per_mesh_period_on_the_steps_of_any_sampling(cli, tmp_path):
-    """orbit.nc holds at least 64 states per mesh period, saved on the RK4 steps the model needs
-    whatever the sampling (272 per mesh period, 16 x 17, here): every 4th step, 68 per mesh period.
-    The orbit does not depend on the sampling: its multipliers with --samples 16 are the same to
-    round-off (the same steps)."""
+def test_orbit_records_64_states_per_mesh_period(cli, tmp_path):
+    """orbit.nc holds 64 states per mesh period, the RK4 steps per mesh period a multiple of them (320
+    against 272 with --samples 16: both within omega h <= 0.5); the orbit is the same to the RK4
+    error of the two grids: the multipliers agree to 1e-4."""
     argv = ["orbit", "--preset", "simple-planetary", "--speed", "2000", "--settle", "3"]
     r = cli(*argv, "--out", tmp_path / "o", "--json")
     assert r.rc == 0, r.err
     with xr.open_dataset(tmp_path / "o" / "orbit.nc") as ds:
-        assert ds.attrs["samples_per_mesh_period"] == 68 and ds.attrs["steps_per_mesh_period"] == 272
-        np.testing.assert_allclose(np.diff(ds.time.values), 1.0 / ds.attrs["mesh_frequency_Hz"] / 68, rtol=1e-9)
-    r16 = cli(*argv, "--samples", "16", "--out", tmp_path / "o16", "--json")
+        assert ds.attrs["samples_per_mesh_period"] == 64 and ds.attrs["steps_per_mesh_period"] == 320
+        np.testing.assert_allclose(np.diff(ds.time.values), 1.0 / ds.attrs["mesh_frequency_Hz"] / 64, rtol=1e-9)
+    r16 = cli(*argv, "--samples", "16", "--json")
     assert r16.rc == 0, r16.err
-    with xr.open_dataset(tmp_path / "o16" / "orbit.nc") as ds:
-        assert ds.attrs["samples_per_mesh_period"] == 16 and ds.attrs["steps_per_mesh_period"] == 272
     mu = [np.array([complex(*m) if isinstance(m, list) else complex(m["re"], m["im"]) for m in json.loads(x.out)
                     ["multipliers"]]) for x in (r, r16)]
-    np.testing.assert_allclose(mu[0], mu[1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(mu[0], mu[1], rtol=0, atol=1e-4)
 
 
 # -- item 7: habits ---------------------------------------------------------------------------------------------

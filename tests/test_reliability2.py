@@ -318,8 +318,10 @@ def test_every_print_of_the_cli_goes_through_echo():
 def test_a_huge_record_and_a_very_low_speed_are_refused_with_the_size_they_need(cli, tmp_path):
     out = tmp_path / "out"
     gs = ep.preset("simple-planetary")
-    for argv, options, speed in ((["--record", "1000000000"], ep.SolverOptions(record_periods=10**9), None),
-                                 (["--speed", "1e-4"], ep.SolverOptions(settle_periods=1, record_periods=2), 1e-4)):
+    cli64 = {"samples_per_mesh_period": 64}  # simulate's --samples default
+    for argv, options, speed in ((["--record", "1000000000"], ep.SolverOptions(record_periods=10**9, **cli64), None),
+                                 (["--speed", "1e-4"], ep.SolverOptions(settle_periods=1, record_periods=2, **cli64),
+                                  1e-4)):
         r = cli("simulate", "--preset", "simple-planetary", "--settle", "1", *argv, "--out", out)
         msg = one_line(r.rc, r.err)
         need = ep.estimate_simulation(gs, speed, options, figures=5).memory_bytes
@@ -347,7 +349,8 @@ def test_every_command_that_integrates_refuses_a_very_low_speed_at_once_with_its
         (["response", "--speeds", "0.0001:0.0002:0.0001", "--lanes", "1"],
          ep.estimate_frequency_response(gs, speeds, options=ep.FrequencyResponseOptions(lanes=1), workers=2),
          "--speeds"),
-        (["orbit", "--speed", "1e-4"], ep.estimate_orbit(gs.with_speed(low)), "--speed"),
+        (["orbit", "--speed", "1e-4"], ep.estimate_orbit(gs.with_speed(low), ep.OrbitOptions(
+            solver=ep.SolverOptions(samples_per_mesh_period=64))), "--speed"),  # orbit's --samples default
         (["continue", "--from", "1e-4", "--to", "2e-4"], ep.estimate_branch(gs, "speed", low, 2e-4), "--from/--to"),
         (["continue", "--parameter", "damping_scale", "--from", "1", "--to", "0.5", "--speed", "1e-4"],
          ep.estimate_branch(gs.with_speed(low), "damping_scale", 1.0, 0.5), "--speed"),
@@ -848,7 +851,8 @@ def test_the_memory_limit_follows_ulimit(tmp_path):
     from epicycle.limits import MEMORY_FRACTION, available_memory
 
     gs = ep.preset("simple-planetary")
-    per = ep.estimate_simulation(gs, options=ep.SolverOptions(settle_periods=1, record_periods=1000)).memory_bytes
+    per = ep.estimate_simulation(gs, options=ep.SolverOptions(settle_periods=1, record_periods=1000,
+                                                              samples_per_mesh_period=64)).memory_bytes  # the CLI's
     record = int(8 * 2**30 / per * 1000)
     if MEMORY_FRACTION * available_memory() < 8 * 2**30:
         pytest.skip("this machine has less than 10 GiB free: the run is refused without the ulimit too")

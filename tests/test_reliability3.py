@@ -528,14 +528,16 @@ def test_numpy_warnings_never_reach_stderr() -> None:
 
 
 def test_steps_help_states_the_rule_it_enforces() -> None:
-    """--steps help names each rule the run enforces: N >= 4, a multiple of the saved samples per mesh
-    period (16 for simulate, 8 for bifurcation and sweep), RK4's omega h <= 2.5; and a --steps that
-    breaks one is refused naming --steps."""
-    for command, samples in (("simulate", 16), ("bifurcation", 8), ("sweep", 8)):
+    """--steps help names each rule the run enforces: N >= 4, at least the saved samples per mesh
+    period (64 for simulate, 8 for bifurcation and sweep), RK4's omega h <= 2.5; and a --steps that
+    breaks one is refused naming the flag."""
+    for command, samples in (("simulate", 64), ("bifurcation", 8), ("sweep", 8)):
         text = " ".join(run(command, "--help").stdout.split())
-        assert f"N >= 4 and a multiple of {samples}" in text and "omega h <= 2.5" in text, command
-    res = run("simulate", "--preset", "simple-planetary", "--steps", "24", "--record", "2", "--settle", "1")
-    one_line_refusal(res, "--steps 24", "multiple of 16")
+        assert "N >= 4 and at least the samples saved per mesh period" in text and "omega h <= 2.5" in text, command
+        assert f"default {samples}" in text, command
+    res = run("simulate", "--preset", "simple-planetary", "--steps", "24", "--samples", "32", "--record", "2",
+              "--settle", "1")
+    one_line_refusal(res, "--samples 32", "at most --steps 24")
     res = run("simulate", "--preset", "simple-planetary", "--steps", "16", "--record", "2", "--settle", "1")
     one_line_refusal(res, "--steps 16", "RK4 needs at least")
 

@@ -214,16 +214,20 @@ def test_recorded_forces_contacts_and_statistics_by_hand(mesh_damping):
         damping = c * rate * (contact != 0 if mesh_damping == "contact" else 1.0)
         np.testing.assert_allclose(ds.mesh_damping_force.sel(mesh=names).values, damping, rtol=1e-9,
                                    atol=1e-9 * np.abs(damping).max())
-        total = force.sum(axis=1)
+        # LSC on the flank that carries the type's net load (issue 20 item 9): a mesh on the other
+        # flank or apart counts zero; no net load (a zero sum) is undefined
+        carried = np.maximum(np.sign(force.sum(axis=1))[:, None] * force, 0.0)
+        total = carried.sum(axis=1)
         ok = total > 0
-        lsc_t = len(names) * force[ok].max(axis=1) / total[ok]
+        lsc_t = len(names) * carried[ok].max(axis=1) / total[ok]
+        assert np.all((lsc_t >= 1 - 1e-12) & (lsc_t <= len(names) + 1e-12))
         s = stats[kind]
         assert s["contact_loss_fraction"] == pytest.approx(np.mean(contact == 0), abs=1e-15)
         assert s["back_contact_fraction"] == pytest.approx(np.mean(contact < 0), abs=1e-15)
         assert s["undefined_fraction"] == pytest.approx(np.mean(~ok), abs=1e-15)
         assert s["max"] == pytest.approx(lsc_t.max(), rel=1e-9) and s["mean"] == pytest.approx(lsc_t.mean(), rel=1e-9)
         # the case reaches every branch: apart, back flank, no net load on a type
-        assert s["contact_loss_fraction"] > 0.1 and s["back_contact_fraction"] > 0.01 and s["undefined_fraction"] > 0.1
+        assert s["contact_loss_fraction"] > 0.1 and s["back_contact_fraction"] > 0.01 and s["undefined_fraction"] > 0.05
 
 
 @pytest.mark.parametrize("mesh_damping", ["always", "contact"])

@@ -53,7 +53,7 @@ def steps_help(samples: int) -> str:
             f"(--samples, default {samples}; the states are saved every d steps, d the largest divisor of N giving "
             "at least those), with omega h <= 2.5 for the fastest mode (omega its angular frequency [rad/s], "
             "h = mesh period / N: RK4's stability limit; a smaller N is refused naming the least allowed); default: "
-            "omega h <= 0.5 and N >= 32, rounded up to a multiple of 16, whatever --samples")
+            "omega h <= 0.5 and N >= 32, rounded up to a multiple of 16 and of --samples")
 
 
 def command(sub: argparse._SubParsersAction, name: str, *, help: str, examples: Sequence[str],
@@ -314,8 +314,8 @@ SMOOTH_SAMPLES = 64
 def add_samples_argument(p: argparse.ArgumentParser, steps: bool = True) -> None:
     tail = f"; with --steps, its largest divisor up to {SMOOTH_SAMPLES}" if steps else ""
     p.add_argument("--samples", type=count, default=None, metavar="N",
-                   help=f"saved states per mesh period, at least N >= 1 (every d-th RK4 step, d the largest divisor of "
-                        f"the steps giving N or more; the steps do not depend on N unless N exceeds them; default "
+                   help=f"saved states per mesh period, N >= 1 (every d-th RK4 step; the automatic steps are a multiple of "
+                        f"16 and of N, so N up to 16 leaves them as they are; with --steps, at least N; default "
                         f"{SMOOTH_SAMPLES}: a polygon through them stays within 0.12 %% of a mesh-frequency and 1.1 %% of "
                         f"a third-harmonic oscillation{tail})")
 

@@ -307,16 +307,26 @@ def load(pat: Pattern) -> ModuleType:
 def load_text(text: str, stem: str) -> ModuleType:
     """The module of a generated text: written once (atomically) under cache_dir() as
     ``{stem}_{digest}.py``, digest a hash of the text, imported once per process; numba compiles it
-    on first call and caches the machine code next to it (keyed on that file: a new text is a new file)."""
+    on first call and caches the machine code next to it (keyed on that file: a new text is a new file).
+    With no private directory to write (kernel/cachedir.py), the text is compiled in memory, uncached."""
     digest = hashlib.sha256(text.encode()).hexdigest()[:20]
     if digest in _LOADED:
         return _LOADED[digest]
-    path = cache_dir() / f"{stem}_{digest}.py"
+    name = f"epicycle_generated_{stem}_{digest}"
+    try:
+        folder = cache_dir()
+    except OSError:  # nowhere of this user's to write: compiled in memory, for this process only
+        module = ModuleType(name)
+        sys.modules[name] = module
+        exec(compile(text.replace("cache=True", "cache=False"), f"<generated {stem}>", "exec"),  # noqa: S102
+             module.__dict__)
+        _LOADED[digest] = module
+        return module
+    path = folder / f"{stem}_{digest}.py"
     if not path.exists() or path.read_text(encoding="utf-8") != text:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(text, encoding="utf-8")
         os.replace(tmp, path)  # same name, same text: a concurrent writer changes nothing
-    name = f"epicycle_generated_{stem}_{digest}"
     spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)

@@ -3,11 +3,12 @@
 The step is h = T_mesh / n with n whole (stroboscopic samples land on t = k T exactly) and
 n >= r T_mesh / omega_h, r the larger of the highest natural frequency at peak mesh stiffness and
 the largest |lambda| of the damped system (heavy damping can make a mode faster than that),
-rounded up to a multiple of STEP_QUANTUM (16). The steps do not depend on the samples saved (a
-result depends on the physics, not on the output settings): the states are saved every d steps,
-d the largest divisor of n with n / d >= samples_per_mesh_period, so a run saves at least the
-samples asked for (the plan's samples_per_mesh_period says how many). Only more samples than steps
-(samples_per_mesh_period > n) add steps: then n is the smallest multiple of the samples >= n.
+rounded up to a multiple of lcm(16, samples_per_mesh_period). So the steps do not depend on a
+sampling of 16 or fewer states per mesh period (any divisor of 16: a result depends on the
+physics, not on the output settings), and a finer sampling only rounds the steps up to a multiple
+of itself. The states are saved every d steps, d the largest divisor of n with n / d >=
+samples_per_mesh_period: exactly the samples asked on an automatic grid, at least them on a given
+one (the plan's samples_per_mesh_period says how many).
 A settle phase (discarded) precedes the record phase; the default settle length is ten times
 the slowest decay time 1 / min(-Re lambda) of the damped linear model (free motion excluded),
 in whole excitation periods.
@@ -44,8 +45,8 @@ class SolverOptions:
     Parameters
     ----------
     steps_per_mesh_period : int, optional
-        RK4 steps per mesh period (None: the smallest multiple of 16 with omega_max h <= omega_h
-        and at least min_steps; of samples_per_mesh_period when that is larger).
+        RK4 steps per mesh period (None: the smallest multiple of lcm(16, samples_per_mesh_period)
+        with omega_max h <= omega_h and at least min_steps).
     omega_h : float
         Largest omega_max h [-] of the automatic step, omega_max the faster of the highest natural
         frequency at peak mesh stiffness [rad/s] and the fastest damped rate [1/s], h the step [s];
@@ -168,9 +169,11 @@ def plan(model: Model, options: SolverOptions, speed_ratio: float = 1.0, decay_t
 
 def automatic_steps(need: int, samples: int) -> int:
     """RK4 steps per mesh period for ``need`` steps (module docstring): the smallest multiple of
-    STEP_QUANTUM >= need, or of ``samples`` when that is more."""
-    n = STEP_QUANTUM * math.ceil(need / STEP_QUANTUM)
-    return n if samples <= n else samples * math.ceil(n / samples)
+    lcm(STEP_QUANTUM, samples) >= need, so the samples fall on the same instants of a mesh period
+    whatever the steps (a lane of a batch, run on the batch's finer grid, saves the instants of a
+    run of its own)."""
+    q = math.lcm(STEP_QUANTUM, samples)
+    return q * math.ceil(need / q)
 
 
 def saved_samples(steps: int, samples: int) -> int:
@@ -234,8 +237,8 @@ def speed_grid_steps(model: Model, options: SolverOptions, ratios: np.ndarray, e
     else:
         rate = max(model.omega_max, model.fastest_rate)
         need = np.maximum(options.min_steps, np.ceil(rate * mesh_period / options.omega_h))
-        n = STEP_QUANTUM * np.ceil(need / STEP_QUANTUM)  # automatic_steps on the whole axis
-        n = np.where(s > n, s * np.ceil(n / s), n)
+        q = math.lcm(STEP_QUANTUM, s)
+        n = q * np.ceil(need / q)  # automatic_steps on the whole axis
     if options.settle_periods is None:
         settle = np.maximum(1.0, np.ceil(10.0 * slowest_decay_time(model) / (period.mesh_periods * mesh_period)))
     else:
