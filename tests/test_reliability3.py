@@ -307,6 +307,8 @@ def package_copy(tmp_path: Path) -> tuple[Path, Path]:
 
     root = tmp_path / "pkg"
     shutil.copytree(SRC, root / "epicycle", ignore=shutil.ignore_patterns("__pycache__"))
+    for d in [root, *(p for p in root.rglob("*") if p.is_dir())]:  # a checkout no one else can write (0755;
+        os.chmod(d, 0o755)  # a group-writable tree, umask 002, caches in the private per-user folder instead)
     return root, root / "epicycle"
 
 
