@@ -314,3 +314,63 @@ def test_default_record_of_a_sweep_is_at_least_8_excitation_and_256_mesh_periods
     assert ep.FrequencyResponseOptions(record=3).record_periods(36) == 3
     solver = ep.FrequencyResponseOptions(samples_per_mesh_period=24, settle=5).solver(ep.SolverOptions(), 36)
     assert (solver.record_periods, solver.settle_periods, solver.samples_per_mesh_period) == (8, 5, 24)
+
+
+# -- Floquet test functions ------------------------------------------------------------------------------------------
+def _pair_factor(mu: complex, s: float) -> float:
+    """|1 + s mu|^2 written out: (1 + s Re mu)^2 + (Im mu)^2."""
+    return (1.0 + s * mu.real) ** 2 + mu.imag**2
+
+
+@pytest.mark.parametrize("mu", [
+    [0.3 + 0.4j, 0.3 - 0.4j, 0.5, -0.8],  # all inside
+    [1.2, 0.5, -1.5],  # a real one through +1 and one through -1
+    [1.2, 1.5, 0.1],  # two through +1: psi_fold back to +
+    [0.9 * np.exp(0.1j), 0.9 * np.exp(-0.1j), -0.2],  # a pair near +1
+    [1.1 * np.exp(0.7j), 1.1 * np.exp(-0.7j), 0.2],  # a pair outside
+    [0.9, -0.5, 0.2 + 0.1j, 0.2 - 0.1j],  # a stable orbit whose dominant multiplier is real and positive
+])
+def test_floquet_test_functions_by_hand(mu):
+    """psi_fold = prod(1 - mu), psi_PD = prod(1 + mu) over the real multipliers (their sign), the locating
+    g = sign x the smallest factor |1 -+ mu| (real) or |1 -+ mu|^2 (one per pair); psi_NS: the sign of
+    prod(1 - |mu|^2) over pairs x prod(1 - mu_i mu_j) over pairs of real ones, g = sign x the smallest
+    |1 - |mu|^2|; the number outside the unit circle, the stability and the critical type of the dominant
+    multiplier (real > 0 fold, real < 0 period doubling, complex Neimark-Sacker), all written out here."""
+    from epicycle.analysis.orbits.floquet import Floquet, outside_count, test_functions
+
+    mu = np.array(mu, dtype=complex)
+    real = [m.real for m in mu if m.imag == 0]
+    pairs = [m for m in mu if m.imag > 0]
+    got = test_functions(mu)
+    for name, s in (("fold", -1.0), ("period-doubling", 1.0)):
+        sign = 1 if np.prod([1.0 + s * r for r in real]) > 0 else -1
+        factors = [(abs(1.0 + s * r), complex(r)) for r in real] + [(_pair_factor(m, s), m) for m in pairs]
+        size, at = min(factors, key=lambda f: f[0])
+        assert got[name][0] == sign, name
+        assert got[name][1] == pytest.approx(sign * size, rel=1e-12), name
+        assert got[name][2] == at, name
+    ns = np.prod([1.0 - abs(m) ** 2 for m in pairs]) * np.prod(
+        [1.0 - real[i] * real[j] for i in range(len(real)) for j in range(i + 1, len(real))])
+    sign = 1 if ns > 0 else -1
+    assert got["neimark-sacker"][0] == sign
+    if pairs:
+        size, at = min(((abs(1.0 - abs(m) ** 2), m) for m in pairs), key=lambda f: f[0])
+        assert got["neimark-sacker"][1] == pytest.approx(sign * size, rel=1e-12)
+        assert got["neimark-sacker"][2] == at
+    else:
+        assert got["neimark-sacker"][1] == sign
+    assert outside_count(mu) == sum(abs(m) > 1.0 for m in mu)
+    order = np.lexsort((-mu.imag, -np.abs(mu)))
+    fl = Floquet(mu[order], 0.01, 0)
+    top = mu[order][0]
+    assert fl.max_abs == pytest.approx(max(abs(m) for m in mu), rel=1e-15)
+    assert fl.stable == bool(max(abs(m) for m in mu) < 1.0)
+    assert fl.critical_type == ("neimark-sacker" if top.imag else "fold" if top.real > 0 else "period-doubling")
+
+
+def test_floquet_of_a_map_without_transverse_multipliers():
+    """No multiplier left once the neutral ones are removed: max |mu| = 0, stable, no critical type."""
+    from epicycle.analysis.orbits.floquet import Floquet
+
+    fl = Floquet(np.zeros(0, dtype=complex), 0.01, 2)
+    assert fl.max_abs == 0.0 and fl.stable and fl.critical_type is None

@@ -206,6 +206,11 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
      "clip give the whole integral", ["stiffness/energy.py:beam_compliance:+14:61-71:Sub->Add"]),
     ("rms of an empty residual: every periodic map has a state of dimension >= 1",
      ["analysis/orbits/shooting.py:rms:+1:64-67:0.0->1.0"]),
+    ("the sign of 1 - mu_i mu_j at exactly 0 (two real multipliers whose product is exactly 1): not met by an "
+     "eigenvalue solve", ["analysis/orbits/floquet.py:test_functions:+15:35-45:Lt->LtE"]),
+    ("the weight of the parameter in the arclength metric moves where the points fall along the same branch, not "
+     "the branch nor its located bifurcations (to locate_tolerance)",
+     ["analysis/orbits/continuation.py:_Problem.__init__:+8:100-103:1.0->2.0"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
