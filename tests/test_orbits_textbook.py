@@ -111,6 +111,7 @@ def brute_force_period(gamma: float) -> int | None:
 
 
 @pytest.mark.slow
+@pytest.mark.physics  # 2 s: the only test of branch switching in the subset
 def test_duffing_period_doubling_and_the_period_two_branch() -> None:
     """Two-well Duffing (Jordan & Smith 2007, Ch. 13; period 1 at gamma = 0.20, 2 at 0.28): the
     period doubling found by continuing the period-1 orbit from 0.20 lies where the brute-force
