@@ -211,6 +211,9 @@ _NOT_RESULTS: list[tuple[str, list[str]]] = [
     ("the weight of the parameter in the arclength metric moves where the points fall along the same branch, not "
      "the branch nor its located bifurcations (to locate_tolerance)",
      ["analysis/orbits/continuation.py:_Problem.__init__:+8:100-103:1.0->2.0"]),
+    ("the starting best point of the bracket at an exact tie |g(b)| = |g(a)| (a sign change between them makes a tie "
+     "of nonzero values a measure-zero event; the search replaces it at its first evaluation closer to zero)",
+     ["analysis/orbits/continuation.py:_locate:+14:16-33:Lt->LtE"]),
     (_MESSAGE, ["simulation/driver.py:run:+16:40-57:Gt->GtE", "simulation/driver.py:run:+16:40-57:Gt->Lt",
                 "simulation/driver.py:run:+28:33-41:GtE->Gt", "simulation/driver.py:run:+28:33-41:GtE->LtE",
                 "simulation/driver.py:run:+30:17-40:Add->Sub", "simulation/driver.py:run:+30:17-33:Add->Sub",
