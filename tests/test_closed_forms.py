@@ -124,7 +124,7 @@ def test_stroboscopic_sections_of_the_paper_set_sample_every_excitation_or_mesh_
     v = resp.dataset.mesh_deflection_rate.sel(mesh="s1a1").values
     for sampling, per in (("excitation", 36), ("mesh", 1)):
         sec = stroboscopic(resp, "s1a1", sampling)
-        assert sec.period_s == pytest.approx(per / f_mesh, rel=1e-12)
+        assert sec.period_s == pytest.approx(per / f_mesh, rel=1e-12, abs=0)
         k = np.arange(sec.times.size)
         assert sec.times.size == 2 * 36 // per
         np.testing.assert_allclose(sec.times, k * per / f_mesh, rtol=1e-12, atol=1e-15)
@@ -210,7 +210,7 @@ def test_dte_of_a_pure_harmonic_deflection_about_a_known_mean(light):
     np.testing.assert_allclose(m.dte_p2p, 2 * amp, rtol=1e-9)
     out = m.to_dict()
     for j, name in enumerate(m.meshes):
-        assert out[name]["dte_rms_m"] == pytest.approx(amp[j] / math.sqrt(2.0), rel=1e-9)
+        assert out[name]["dte_rms_m"] == pytest.approx(amp[j] / math.sqrt(2.0), rel=1e-9, abs=0)
 
 
 def test_order_spectrum_of_pure_harmonics_by_hand(light):
@@ -234,7 +234,7 @@ def test_order_spectrum_of_pure_harmonics_by_hand(light):
         orders, a = order_spectrum(fake, "mesh_deflection", mesh, 4.0)
         np.testing.assert_array_equal(orders, np.arange(65) / 16)
         k = int(h[j] * 16)
-        assert a[k] == pytest.approx(amp[j], rel=0.02)
+        assert a[k] == pytest.approx(amp[j], rel=0.02, abs=0)
         far = np.abs(np.arange(orders.size) - k) >= 2
         assert a[far].max() < 5e-3 * amp[j]
 
@@ -298,7 +298,7 @@ def test_response_json_keys_against_the_record_by_hand():
             assert out["dynamic_factor"][kind][branch][0] == pytest.approx(float(np.mean(force[:, on].max(axis=0)))
                                                                            / f_st, rel=1e-9)
             assert out["dte_rms_m"][kind][branch][0] == pytest.approx(float(np.mean(np.std(delta[:, on], axis=0))),
-                                                                      rel=1e-9)
+                                                                      rel=1e-9, abs=0)
             assert out["contact_loss"][kind][branch][0] == pytest.approx(float(np.mean(apart[:, on])), abs=1e-12)
         assert np.mean(apart[:, on]) == pytest.approx(loss, abs=0.02)
 
