@@ -179,7 +179,9 @@ def automatic_steps(need: int, samples: int) -> int:
 def saved_samples(steps: int, samples: int) -> int:
     """The samples per mesh period saved on ``steps`` steps when at least ``samples`` are asked for:
     steps / d, d the largest divisor of steps with steps / d >= samples."""
-    d = max(k for k in range(1, steps // samples + 1) if steps % k == 0)
+    if steps % samples == 0:  # every automatic grid (a multiple of lcm(16, samples))
+        return samples
+    d = next(k for k in range(steps // samples, 0, -1) if steps % k == 0)  # a given --steps: the largest divisor
     return steps // d
 
 
