@@ -768,3 +768,17 @@ def test_an_error_never_echoes_a_file_that_is_not_a_table(tmp_path: Path) -> Non
     bad.write_text("1e8\n1e8\n1e8 oops\n")
     with pytest.raises(ModelError, match=r"line 3: '1e8 oops' is not a number"):
         ep.load(_table_model(tmp_path / "models", "bad.csv"))
+
+
+def test_a_reproduction_point_without_a_test_is_no_verdict_not_quasi_periodic() -> None:
+    """reproduce/points: a record with no period and neither an exponent nor a 0-1 test to decide
+    is 'undetermined' (it was called quasi-periodic: a confident verdict from nothing); a record
+    that repeats keeps its period."""
+    from epicycle.reproduce.points import _reading
+
+    pts = np.random.default_rng(1).normal(size=(12, 2))
+    assert _reading((pts, 1.0, None, 12), None, 0.01).cls == "undetermined"
+    assert _reading((np.tile(pts[:1], (12, 1)), 1.0, None, 1), None, 0.01).cls == "period-1"
+    two = np.tile(pts[:2], (6, 1))
+    r = _reading((two, 1.0, None, 2), None, 0.01)
+    assert (r.cls, r.period) == ("period-k", 2)

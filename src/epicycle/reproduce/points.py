@@ -105,9 +105,9 @@ def _reading(sampled: tuple[np.ndarray, np.ndarray, float | None, int], lam: flo
     try:
         mc = classify(pts, lyapunov_per_s=lam, zero_one=k01, tau=tau, scale=scale)
         cls, period = mc.cls.value, mc.period
-    except ValueError:  # no period and no test: the conservative class of classify
+    except ValueError:  # no test to decide: a period if the record repeats, otherwise no verdict (issue 20 item 2)
         period = period_of(pts, scale=scale)
-        cls = "quasi-periodic" if period is None else ("period-1" if period == 1 else "period-k")
+        cls = "undetermined" if period is None else ("period-1" if period == 1 else "period-k")
     return Reading(cls, period, distinct, k01)
 
 
